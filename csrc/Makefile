@@ -1,0 +1,24 @@
+# Standalone build and tests of the C core (no Python needed):
+#     make -C csrc test
+# SANITIZE=1 builds with AddressSanitizer and UndefinedBehaviorSanitizer.
+CC ?= cc
+CFLAGS ?= -std=c99 -O2 -g
+WARN = -Wall -Wextra -pedantic -Werror
+ifeq ($(SANITIZE),1)
+CFLAGS += -O1 -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all
+endif
+BUILD ?= build
+
+CORE_SRC = rf_status.c rf_dopri5.c rf_swing.c
+CORE_HDR = $(wildcard *.h)
+
+.PHONY: test clean
+test: $(BUILD)/test_core
+	./$(BUILD)/test_core
+
+$(BUILD)/test_core: tests/test_core.c $(CORE_SRC) $(CORE_HDR)
+	@mkdir -p $(BUILD)
+	$(CC) $(CFLAGS) $(WARN) -o $@ tests/test_core.c $(CORE_SRC) -lm
+
+clean:
+	rm -rf $(BUILD)

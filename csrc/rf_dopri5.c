@@ -1,0 +1,450 @@
+/*
+ * Dormand-Prince 5(4) with SciPy's step controller; see rf_dopri5.h.
+ *
+ * The arithmetic follows scipy.integrate._ivp.rk (rk_step, RK45._step_impl,
+ * select_initial_step) operation by operation, so that the accepted time
+ * points agree with SciPy's RK45 to rounding; tests/test_swing_scipy.py
+ * checks this.
+ */
+#include "rf_dopri5.h"
+
+#include <float.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "rf_status.h"
+
+#define N_K (RF_DOPRI5_STAGES + 1) /* stages plus the FSAL evaluation */
+
+static const double SAFETY = 0.9;
+static const double MIN_FACTOR = 0.2;
+static const double MAX_FACTOR = 10.0;
+static const double ERROR_EXPONENT = -1.0 / 5.0; /* -1/(error order + 1) */
+
+/* clang-format off */
+const double rf_dopri5_C[N_K] = {0.0, 1.0 / 5.0, 3.0 / 10.0, 4.0 / 5.0, 8.0 / 9.0, 1.0, 1.0};
+
+const double rf_dopri5_A[N_K][RF_DOPRI5_STAGES] = {
+    {0.0, 0.0, 0.0, 0.0, 0.0, 0.0},
+    {1.0 / 5.0, 0.0, 0.0, 0.0, 0.0, 0.0},
+    {3.0 / 40.0, 9.0 / 40.0, 0.0, 0.0, 0.0, 0.0},
+    {44.0 / 45.0, -56.0 / 15.0, 32.0 / 9.0, 0.0, 0.0, 0.0},
+    {19372.0 / 6561.0, -25360.0 / 2187.0, 64448.0 / 6561.0, -212.0 / 729.0, 0.0, 0.0},
+    {9017.0 / 3168.0, -355.0 / 33.0, 46732.0 / 5247.0, 49.0 / 176.0, -5103.0 / 18656.0, 0.0},
+    /* FSAL: the 7th stage is f(t + h, y_new), y_new built with the b5 weights */
+    {35.0 / 384.0, 0.0, 500.0 / 1113.0, 125.0 / 192.0, -2187.0 / 6784.0, 11.0 / 84.0},
+};
+
+const double rf_dopri5_B[RF_DOPRI5_STAGES] = {
+    35.0 / 384.0, 0.0, 500.0 / 1113.0, 125.0 / 192.0, -2187.0 / 6784.0, 11.0 / 84.0};
+
+/* b5 - b4 over all seven stages */
+const double rf_dopri5_E[N_K] = {
+    -71.0 / 57600.0, 0.0, 71.0 / 16695.0, -71.0 / 1920.0,
+    17253.0 / 339200.0, -22.0 / 525.0, 1.0 / 40.0};
+
+/* Shampine's quartic interpolant: y(t_old + x h) = y_old + h * sum_j K_j (P_j . [x, x^2, x^3, x^4]) */
+const double rf_dopri5_P[N_K][4] = {
+    {1.0, -8048581381.0 / 2820520608.0, 8663915743.0 / 2820520608.0, -12715105075.0 / 11282082432.0},
+    {0.0, 0.0, 0.0, 0.0},
+    {0.0, 131558114200.0 / 32700410799.0, -68118460800.0 / 10900136933.0, 87487479700.0 / 32700410799.0},
+    {0.0, -1754552775.0 / 470086768.0, 14199869525.0 / 1410260304.0, -10690763975.0 / 1880347072.0},
+    {0.0, 127303824393.0 / 49829197408.0, -318862633887.0 / 49829197408.0, 701980252875.0 / 199316789632.0},
+    {0.0, -282668133.0 / 205662961.0, 2019193451.0 / 616988883.0, -1453857185.0 / 822651844.0},
+    {0.0, 40617522.0 / 29380423.0, -110615467.0 / 29380423.0, 69997945.0 / 29380423.0},
+};
+/* clang-format on */
+
+struct rf_dopri5 {
+    size_t n;
+    rf_rhs_fn rhs;
+    void *ctx;
+    double t, t_old, t_bound;
+    double h_abs;  /* proposed size of the next step */
+    double h_last; /* size of the last accepted step */
+    int fsal_pending; /* K[6] holds f(t, y) that the next step needs in K[0] */
+    double rtol, max_step;
+    long max_steps;
+    rf_dopri5_stats stats;
+    double *block; /* one allocation, carved up into the arrays below */
+    double *y, *y_old, *y_new, *y_stage, *atol; /* n each */
+    double *K;                                  /* N_K * n, stage j at K + j*n */
+};
+
+rf_dopri5_options rf_dopri5_default_options(void)
+{
+    rf_dopri5_options o;
+    o.rtol = 1e-3;
+    o.atol = 1e-6;
+    o.atol_vec = NULL;
+    o.max_step = INFINITY;
+    o.first_step = 0.0;
+    o.max_steps = 10000000L;
+    return o;
+}
+
+static int all_finite(size_t n, const double *restrict v)
+{
+    for (size_t i = 0; i < n; i++)
+        if (!isfinite(v[i]))
+            return 0;
+    return 1;
+}
+
+static int call_rhs(rf_dopri5 *s, double t, const double *restrict y, double *restrict dydt)
+{
+    s->stats.nfev++;
+    return s->rhs(t, y, dydt, s->ctx);
+}
+
+/* RMS norm of v / scale (scipy.integrate._ivp.common.norm). */
+static double rms_scaled(size_t n, const double *restrict v, const double *restrict scale)
+{
+    double sum = 0.0;
+    for (size_t i = 0; i < n; i++) {
+        double q = v[i] / scale[i];
+        sum += q * q;
+    }
+    return sqrt(sum) / sqrt((double)n);
+}
+
+/* Hairer, Norsett & Wanner, Sec. II.4, as scipy's select_initial_step (order 4).
+ * f0 = K[0] holds f(t0, y0); uses y_new/y_stage as scratch. */
+static int select_initial_step(rf_dopri5 *s, double *h_out)
+{
+    const size_t n = s->n;
+    double *scale = s->y_new, *work = s->y_stage;
+    const double *f0 = s->K;
+    double interval = fabs(s->t_bound - s->t);
+
+    for (size_t i = 0; i < n; i++)
+        scale[i] = s->atol[i] + fabs(s->y[i]) * s->rtol;
+    double d0 = rms_scaled(n, s->y, scale);
+    double d1 = rms_scaled(n, f0, scale);
+    double h0 = (d0 < 1e-5 || d1 < 1e-5) ? 1e-6 : 0.01 * d0 / d1;
+    if (h0 > interval)
+        h0 = interval;
+
+    for (size_t i = 0; i < n; i++)
+        work[i] = s->y[i] + h0 * f0[i];
+    double *f1 = s->K + n; /* stage 1 is free before the first step */
+    int st = call_rhs(s, s->t + h0, work, f1);
+    if (st != RF_OK)
+        return st;
+    for (size_t i = 0; i < n; i++)
+        work[i] = f1[i] - f0[i];
+    double d2 = rms_scaled(n, work, scale) / h0;
+
+    double h1;
+    if (d1 <= 1e-15 && d2 <= 1e-15)
+        h1 = fmax(1e-6, h0 * 1e-3);
+    else
+        h1 = pow(0.01 / fmax(d1, d2), 1.0 / 5.0);
+
+    double h = fmin(fmin(100.0 * h0, h1), fmin(interval, s->max_step));
+    if (!isfinite(h) || !(h > 0.0))
+        return RF_ERR_NONFINITE;
+    *h_out = h;
+    return RF_OK;
+}
+
+static int options_valid(size_t n, const rf_dopri5_options *o, double t0, double t_bound)
+{
+    if (!(o->rtol >= 100.0 * DBL_EPSILON) || !isfinite(o->rtol))
+        return 0;
+    if (o->atol_vec) {
+        for (size_t i = 0; i < n; i++)
+            if (!(o->atol_vec[i] >= 0.0) || !isfinite(o->atol_vec[i]))
+                return 0;
+    } else if (!(o->atol >= 0.0) || !isfinite(o->atol)) {
+        return 0;
+    }
+    if (!(o->max_step > 0.0)) /* also rejects NaN */
+        return 0;
+    if (!(o->first_step >= 0.0) || o->first_step > t_bound - t0)
+        return 0;
+    return o->max_steps > 0;
+}
+
+int rf_dopri5_new(rf_dopri5 **out, size_t n, rf_rhs_fn rhs, void *ctx, double t0,
+                  const double *restrict y0, double t_bound, const rf_dopri5_options *opts)
+{
+    *out = NULL;
+    if (n == 0 || !rhs || !isfinite(t0) || !isfinite(t_bound) || !(t_bound > t0) ||
+        !all_finite(n, y0) || !options_valid(n, opts, t0, t_bound))
+        return RF_ERR_BAD_INPUT;
+    if (n > ((size_t)-1) / sizeof(double) / (5 + N_K))
+        return RF_ERR_NOMEM;
+
+    rf_dopri5 *s = calloc(1, sizeof *s);
+    double *block = malloc(sizeof(double) * n * (5 + N_K));
+    if (!s || !block) {
+        free(s);
+        free(block);
+        return RF_ERR_NOMEM;
+    }
+    s->n = n;
+    s->rhs = rhs;
+    s->ctx = ctx;
+    s->t = s->t_old = t0;
+    s->t_bound = t_bound;
+    s->rtol = opts->rtol;
+    s->max_step = opts->max_step;
+    s->max_steps = opts->max_steps;
+    s->block = block;
+    s->y = block;
+    s->y_old = block + n;
+    s->y_new = block + 2 * n;
+    s->y_stage = block + 3 * n;
+    s->atol = block + 4 * n;
+    s->K = block + 5 * n;
+    memcpy(s->y, y0, sizeof(double) * n);
+    memcpy(s->y_old, y0, sizeof(double) * n);
+    for (size_t i = 0; i < n; i++)
+        s->atol[i] = opts->atol_vec ? opts->atol_vec[i] : opts->atol;
+    s->stats.t = t0;
+
+    int st = call_rhs(s, t0, s->y, s->K);
+    if (st == RF_OK && !all_finite(n, s->K))
+        st = RF_ERR_NONFINITE;
+    if (st == RF_OK) {
+        if (opts->first_step > 0.0)
+            s->h_abs = opts->first_step;
+        else
+            st = select_initial_step(s, &s->h_abs);
+    }
+    if (st != RF_OK) {
+        rf_dopri5_free(s);
+        return st;
+    }
+    *out = s;
+    return RF_OK;
+}
+
+void rf_dopri5_free(rf_dopri5 *s)
+{
+    if (!s)
+        return;
+    free(s->block);
+    free(s);
+}
+
+/* One trial step of size h from (t, y) with K[0] = f(t, y): fills K[1..6]
+ * and y_new (scipy's rk_step). */
+static int rk_trial(rf_dopri5 *s, double h)
+{
+    const size_t n = s->n;
+    double *K = s->K;
+    for (int st = 1; st < N_K; st++) {
+        const double *a = rf_dopri5_A[st];
+        double *y_arg = (st < RF_DOPRI5_STAGES) ? s->y_stage : s->y_new;
+        for (size_t i = 0; i < n; i++) {
+            double acc = 0.0;
+            for (int j = 0; j < st; j++)
+                acc += K[j * n + i] * a[j];
+            /* scipy: y + dy with dy = (K.T @ a) * h, but y_new = y + h * (K.T @ B) */
+            y_arg[i] = (st < RF_DOPRI5_STAGES) ? s->y[i] + acc * h : s->y[i] + h * acc;
+        }
+        int status = call_rhs(s, s->t + rf_dopri5_C[st] * h, y_arg, K + st * n);
+        if (status != RF_OK)
+            return status;
+    }
+    return RF_OK;
+}
+
+static double error_norm(const rf_dopri5 *s, double h)
+{
+    const size_t n = s->n;
+    double sum = 0.0;
+    for (size_t i = 0; i < n; i++) {
+        double e = 0.0;
+        for (int j = 0; j < N_K; j++)
+            e += s->K[j * n + i] * rf_dopri5_E[j];
+        double scale = s->atol[i] + fmax(fabs(s->y[i]), fabs(s->y_new[i])) * s->rtol;
+        double q = e * h / scale;
+        sum += q * q;
+    }
+    return sqrt(sum) / sqrt((double)n);
+}
+
+int rf_dopri5_step(rf_dopri5 *s)
+{
+    const size_t n = s->n;
+    const double t = s->t;
+    if (rf_dopri5_done(s))
+        return RF_ERR_BAD_INPUT;
+    /* FSAL: move f(t, y) into K[0] only now, so that the last step's stages
+     * stay intact for dense output between steps */
+    if (s->fsal_pending) {
+        memcpy(s->K, s->K + RF_DOPRI5_STAGES * n, sizeof(double) * n);
+        s->fsal_pending = 0;
+    }
+
+    double min_step = 10.0 * fabs(nextafter(t, INFINITY) - t);
+    double h_abs = s->h_abs;
+    if (h_abs > s->max_step)
+        h_abs = s->max_step;
+    else if (h_abs < min_step)
+        h_abs = min_step;
+
+    int rejected = 0, last_trial_nonfinite = 0;
+    double t_new, err;
+    for (;;) {
+        if (h_abs < min_step)
+            return last_trial_nonfinite ? RF_ERR_NONFINITE : RF_ERR_STEP_UNDERFLOW;
+        if (s->stats.naccept + s->stats.nreject >= s->max_steps)
+            return RF_ERR_MAX_STEPS;
+        t_new = t + h_abs;
+        if (t_new > s->t_bound)
+            t_new = s->t_bound;
+        double h = t_new - t;
+        h_abs = fabs(h);
+
+        int status = rk_trial(s, h);
+        if (status != RF_OK)
+            return status;
+        err = error_norm(s, h);
+        last_trial_nonfinite = !isfinite(err) || !all_finite(n, s->y_new);
+        if (!last_trial_nonfinite && err < 1.0) {
+            double factor = (err == 0.0) ? MAX_FACTOR
+                                         : fmin(MAX_FACTOR, SAFETY * pow(err, ERROR_EXPONENT));
+            if (rejected)
+                factor = fmin(1.0, factor);
+            h_abs *= factor;
+            break;
+        }
+        /* NaN/inf error shrinks by MIN_FACTOR, as max(0.2, nan) does in SciPy */
+        double shrink = last_trial_nonfinite ? MIN_FACTOR : SAFETY * pow(err, ERROR_EXPONENT);
+        h_abs *= fmax(MIN_FACTOR, shrink);
+        rejected = 1;
+        s->stats.nreject++;
+    }
+
+    s->stats.naccept++;
+    s->h_last = t_new - t;
+    s->t_old = t;
+    s->t = t_new;
+    s->stats.t = t_new;
+    s->h_abs = h_abs;
+    s->fsal_pending = 1;
+    /* rotate buffers: y_old <- y, y <- y_new */
+    double *tmp = s->y_old;
+    s->y_old = s->y;
+    s->y = s->y_new;
+    s->y_new = tmp;
+    return RF_OK;
+}
+
+int rf_dopri5_done(const rf_dopri5 *s) { return s->t >= s->t_bound; }
+double rf_dopri5_t(const rf_dopri5 *s) { return s->t; }
+double rf_dopri5_t_old(const rf_dopri5 *s) { return s->t_old; }
+const double *rf_dopri5_y(const rf_dopri5 *s) { return s->y; }
+const rf_dopri5_stats *rf_dopri5_get_stats(const rf_dopri5 *s) { return &s->stats; }
+double rf_dopri5_h_next(const rf_dopri5 *s) { return s->h_abs; }
+
+void rf_dopri5_dense(const rf_dopri5 *s, double t, double *restrict out)
+{
+    const size_t n = s->n;
+    const double h = s->h_last;
+    if (s->stats.naccept == 0 || h == 0.0) {
+        memcpy(out, s->y, sizeof(double) * n);
+        return;
+    }
+    const double x = (t - s->t_old) / h;
+    const double p[4] = {x, x * x, x * x * x, x * x * x * x};
+    for (size_t i = 0; i < n; i++) {
+        double acc = 0.0;
+        for (int j = 0; j < N_K; j++) {
+            const double *Pj = rf_dopri5_P[j];
+            double q = Pj[0] * p[0] + Pj[1] * p[1] + Pj[2] * p[2] + Pj[3] * p[3];
+            acc += s->K[j * n + i] * q;
+        }
+        out[i] = s->y_old[i] + h * acc;
+    }
+}
+
+/* ---- trajectory and driver ---- */
+
+void rf_trajectory_free(rf_trajectory *traj)
+{
+    if (!traj)
+        return;
+    free(traj->t);
+    free(traj->y);
+    traj->t = traj->y = NULL;
+    traj->length = traj->capacity = 0;
+}
+
+static int trajectory_push(rf_trajectory *traj, double t, const double *restrict y)
+{
+    const size_t n = traj->n_dim;
+    if (traj->length == traj->capacity) {
+        size_t cap = traj->capacity ? 2 * traj->capacity : 256;
+        if (cap > ((size_t)-1) / sizeof(double) / n)
+            return RF_ERR_NOMEM;
+        double *nt = realloc(traj->t, sizeof(double) * cap);
+        if (!nt)
+            return RF_ERR_NOMEM;
+        traj->t = nt;
+        double *ny = realloc(traj->y, sizeof(double) * cap * n);
+        if (!ny)
+            return RF_ERR_NOMEM;
+        traj->y = ny;
+        traj->capacity = cap;
+    }
+    traj->t[traj->length] = t;
+    memcpy(traj->y + traj->length * n, y, sizeof(double) * n);
+    traj->length++;
+    return RF_OK;
+}
+
+int rf_dopri5_solve(size_t n, rf_rhs_fn rhs, void *ctx, double t0,
+                    const double *restrict y0, double t1, const rf_dopri5_options *opts,
+                    const double *restrict t_eval, size_t n_eval, double *restrict y_eval,
+                    rf_trajectory *traj, rf_dopri5_stats *stats)
+{
+    rf_dopri5 *s = NULL;
+    int status = RF_OK;
+    memset(stats, 0, sizeof *stats);
+    stats->t = t0;
+
+    if (t_eval) {
+        for (size_t k = 0; k < n_eval; k++) {
+            if (!(t_eval[k] >= t0 && t_eval[k] <= t1) || (k > 0 && t_eval[k] < t_eval[k - 1]))
+                return RF_ERR_BAD_INPUT;
+        }
+    }
+    if (traj) {
+        traj->n_dim = n;
+        traj->length = traj->capacity = 0;
+        traj->t = traj->y = NULL;
+    }
+
+    status = rf_dopri5_new(&s, n, rhs, ctx, t0, y0, t1, opts);
+    if (status != RF_OK)
+        goto done;
+    if (traj && (status = trajectory_push(traj, t0, y0)) != RF_OK)
+        goto done;
+
+    size_t k = 0; /* next t_eval index */
+    while (!rf_dopri5_done(s)) {
+        status = rf_dopri5_step(s);
+        if (status != RF_OK)
+            goto done;
+        if (traj && (status = trajectory_push(traj, s->t, s->y)) != RF_OK)
+            goto done;
+        /* as solve_ivp: every t_eval <= t comes from this step's interpolant */
+        for (; t_eval && k < n_eval && t_eval[k] <= s->t; k++)
+            rf_dopri5_dense(s, t_eval[k], y_eval + k * n);
+    }
+
+done:
+    if (s) {
+        *stats = s->stats;
+        rf_dopri5_free(s);
+    }
+    if (status != RF_OK && traj)
+        rf_trajectory_free(traj);
+    return status;
+}

@@ -1,0 +1,107 @@
+/*
+ * Adaptive explicit Dormand-Prince 5(4) integrator for y' = f(t, y), y in R^n.
+ *
+ * The method of MATLAB's ode45 and of SciPy's solve_ivp(method="RK45"),
+ * written to replay SciPy step for step:
+ *   - the Dormand-Prince tableau with FSAL (6 new evaluations per step),
+ *   - error estimate E = b5 - b4, RMS norm of err_i / (atol_i + rtol*max(|y_i|, |ynew_i|)),
+ *   - initial step by Hairer, Norsett & Wanner, Sec. II.4 (SciPy's rule),
+ *   - SciPy's step controller: h *= clamp(0.9 * err^(-1/5), 0.2, 10), no
+ *     growth right after a rejection, minimum step 10 ulp of t,
+ *   - dense output by Shampine's quartic interpolant (SciPy's P matrix).
+ * Integration runs forward only (t_bound > t0).
+ */
+#ifndef RF_DOPRI5_H
+#define RF_DOPRI5_H
+
+#include <stddef.h>
+
+#define RF_DOPRI5_STAGES 6 /* stages per step; K holds one more (FSAL) */
+
+/* Right-hand side: write f(t, y) to dydt.  Return 0 (RF_OK) or an rf_status. */
+typedef int (*rf_rhs_fn)(double t, const double *restrict y, double *restrict dydt,
+                         void *ctx);
+
+typedef struct {
+    double rtol;            /* relative tolerance, >= 100*DBL_EPSILON */
+    double atol;            /* absolute tolerance (used when atol_vec is NULL), >= 0 */
+    const double *atol_vec; /* optional per-component absolute tolerances (n) */
+    double max_step;        /* largest step, > 0; INFINITY for none */
+    double first_step;      /* first step; 0 selects it automatically */
+    long max_steps;         /* limit on attempted steps (accepted + rejected), > 0 */
+} rf_dopri5_options;
+
+typedef struct {
+    long nfev;    /* right-hand-side evaluations */
+    long naccept; /* accepted steps */
+    long nreject; /* rejected steps */
+    double t;     /* time reached (last accepted step) */
+} rf_dopri5_stats;
+
+/* Defaults: rtol 1e-3, atol 1e-6 (ode45), no max step, automatic first step,
+ * 10^7 attempted steps. */
+rf_dopri5_options rf_dopri5_default_options(void);
+
+/* Butcher tableau and interpolant, exposed for tests (row-major):
+ * A[7][6] (row 6 holds the b5 weights: FSAL), B[6], C[7], E[7], P[7][4]. */
+extern const double rf_dopri5_A[RF_DOPRI5_STAGES + 1][RF_DOPRI5_STAGES];
+extern const double rf_dopri5_B[RF_DOPRI5_STAGES];
+extern const double rf_dopri5_C[RF_DOPRI5_STAGES + 1];
+extern const double rf_dopri5_E[RF_DOPRI5_STAGES + 1];
+extern const double rf_dopri5_P[RF_DOPRI5_STAGES + 1][4];
+
+/* ---- Stepper: one accepted step per call, like SciPy's OdeSolver ---- */
+
+typedef struct rf_dopri5 rf_dopri5;
+
+/* Allocate and initialise a stepper at (t0, y0); evaluates f(t0, y0) and,
+ * if opts->first_step == 0, selects the first step.  On failure *out is NULL. */
+int rf_dopri5_new(rf_dopri5 **out, size_t n, rf_rhs_fn rhs, void *ctx, double t0,
+                  const double *restrict y0, double t_bound,
+                  const rf_dopri5_options *opts);
+void rf_dopri5_free(rf_dopri5 *s);
+
+/* Take one accepted step (rejected trials happen inside). */
+int rf_dopri5_step(rf_dopri5 *s);
+
+/* 1 once t has reached t_bound. */
+int rf_dopri5_done(const rf_dopri5 *s);
+
+double rf_dopri5_t(const rf_dopri5 *s);
+double rf_dopri5_t_old(const rf_dopri5 *s);
+const double *rf_dopri5_y(const rf_dopri5 *s);
+const rf_dopri5_stats *rf_dopri5_get_stats(const rf_dopri5 *s);
+/* Step size proposed for the next step. */
+double rf_dopri5_h_next(const rf_dopri5 *s);
+
+/* Dense output of the last accepted step at t in [t_old, t] into out (n). */
+void rf_dopri5_dense(const rf_dopri5 *s, double t, double *restrict out);
+
+/* ---- Driver: integrate from t0 to t1 ---- */
+
+/* Growable record of accepted steps (t, y); owned by the caller, freed with
+ * rf_trajectory_free.  Starts with (t0, y0). */
+typedef struct {
+    size_t n_dim;  /* state dimension */
+    size_t length; /* number of stored points */
+    size_t capacity;
+    double *t; /* length */
+    double *y; /* length * n_dim, row-major */
+} rf_trajectory;
+
+void rf_trajectory_free(rf_trajectory *traj);
+
+/*
+ * Integrate y' = f(t, y) from (t0, y0) to t1 > t0.
+ *
+ * t_eval (n_eval values, non-decreasing, within [t0, t1]) may be NULL; if
+ * given, y_eval (n_eval * n, row-major) receives the dense output there.
+ * traj may be NULL; if given it receives every accepted step.  stats is
+ * always filled, also on failure (stats->t is the time reached).
+ */
+int rf_dopri5_solve(size_t n, rf_rhs_fn rhs, void *ctx, double t0,
+                    const double *restrict y0, double t1, const rf_dopri5_options *opts,
+                    const double *restrict t_eval, size_t n_eval, double *restrict y_eval,
+                    rf_trajectory *traj, rf_dopri5_stats *stats);
+
+#endif /* RF_DOPRI5_H */

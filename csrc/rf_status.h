@@ -1,0 +1,25 @@
+/*
+ * Status codes of the roadform C core.
+ *
+ * Every core function returns one of these; 0 is success.  The Python
+ * binding (roadform_module.c) is the only place that turns them into
+ * exceptions, so the core stays free of Python.h and can be tested alone.
+ */
+#ifndef RF_STATUS_H
+#define RF_STATUS_H
+
+typedef enum {
+    RF_OK = 0,
+    RF_ERR_NOMEM = 1,           /* an allocation failed */
+    RF_ERR_BAD_INPUT = 2,       /* an argument is outside its domain */
+    RF_ERR_STEP_UNDERFLOW = 3,  /* step size fell below 10 ulp of t */
+    RF_ERR_MAX_STEPS = 4,       /* step-count limit reached */
+    RF_ERR_NONFINITE = 5,       /* state or derivative became inf/NaN */
+    RF_ERR_LOAD_RANGE = 6,      /* load evaluated outside its sample range */
+    RF_ERR_RHS = 7              /* the right-hand side reported a failure */
+} rf_status;
+
+/* Static, human-readable text for a status code (never NULL). */
+const char *rf_status_message(int status);
+
+#endif /* RF_STATUS_H */

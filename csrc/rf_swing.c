@@ -1,0 +1,127 @@
+#include "rf_swing.h"
+
+#include <math.h>
+
+#include "rf_status.h"
+
+static int finite_array(size_t n, const double *v)
+{
+    for (size_t i = 0; i < n; i++)
+        if (!isfinite(v[i]))
+            return 0;
+    return 1;
+}
+
+int rf_load_check(const rf_load *load)
+{
+    switch (load->kind) {
+    case RF_LOAD_HARMONIC:
+        if (!isfinite(load->constant))
+            return RF_ERR_BAD_INPUT;
+        if (load->n_harmonics > 0 &&
+            (!load->amplitude || !load->omega || !load->phase ||
+             !finite_array(load->n_harmonics, load->amplitude) ||
+             !finite_array(load->n_harmonics, load->omega) ||
+             !finite_array(load->n_harmonics, load->phase)))
+            return RF_ERR_BAD_INPUT;
+        return RF_OK;
+    case RF_LOAD_SAMPLED:
+        if (load->n_samples < 2 || !load->sample_t || !load->sample_m ||
+            !finite_array(load->n_samples, load->sample_t) ||
+            !finite_array(load->n_samples, load->sample_m))
+            return RF_ERR_BAD_INPUT;
+        for (size_t i = 1; i < load->n_samples; i++)
+            if (!(load->sample_t[i] > load->sample_t[i - 1]))
+                return RF_ERR_BAD_INPUT;
+        return RF_OK;
+    default:
+        return RF_ERR_BAD_INPUT;
+    }
+}
+
+/* Index i with t_i <= t <= t_{i+1}; walks from the cursor because the
+ * integrator asks for nearly monotone times, and bisects on a far jump. */
+static size_t sample_interval(rf_load *load, double t)
+{
+    const double *ts = load->sample_t;
+    const size_t last = load->n_samples - 2; /* last interval index */
+    size_t i = load->cursor <= last ? load->cursor : last;
+    for (int walk = 0; walk < 4; walk++) {
+        if (t < ts[i] && i > 0)
+            i--;
+        else if (t > ts[i + 1] && i < last)
+            i++;
+        else
+            break;
+    }
+    if (t < ts[i] || t > ts[i + 1]) {
+        size_t lo = 0, hi = last + 1; /* ts[lo] <= t < ts[hi] */
+        while (hi - lo > 1) {
+            size_t mid = lo + (hi - lo) / 2;
+            if (ts[mid] <= t)
+                lo = mid;
+            else
+                hi = mid;
+        }
+        i = lo <= last ? lo : last;
+    }
+    load->cursor = i;
+    return i;
+}
+
+int rf_load_moment(rf_load *load, double t, double *m)
+{
+    if (load->kind == RF_LOAD_HARMONIC) {
+        double sum = load->constant;
+        for (size_t k = 0; k < load->n_harmonics; k++)
+            sum += load->amplitude[k] * sin(load->omega[k] * t + load->phase[k]);
+        *m = sum;
+        return RF_OK;
+    }
+    if (load->kind == RF_LOAD_SAMPLED) {
+        const double *ts = load->sample_t, *ms = load->sample_m;
+        if (!(t >= ts[0] && t <= ts[load->n_samples - 1]))
+            return RF_ERR_LOAD_RANGE;
+        size_t i = sample_interval(load, t);
+        double w = (t - ts[i]) / (ts[i + 1] - ts[i]);
+        *m = ms[i] + w * (ms[i + 1] - ms[i]);
+        return RF_OK;
+    }
+    return RF_ERR_BAD_INPUT;
+}
+
+int rf_load_moment_many(rf_load *load, size_t n, const double *restrict t, double *restrict m)
+{
+    int status = rf_load_check(load);
+    for (size_t i = 0; status == RF_OK && i < n; i++)
+        status = rf_load_moment(load, t[i], m + i);
+    return status;
+}
+
+int rf_swing_rhs(double t, const double *restrict y, double *restrict dydt, void *ctx)
+{
+    rf_swing_model *model = ctx;
+    double moment;
+    int status = rf_load_moment(&model->load, t, &moment);
+    if (status != RF_OK)
+        return status;
+    dydt[0] = y[1];
+    dydt[1] = (moment - model->damping * y[1] - model->stiffness * y[0]) / model->inertia;
+    return RF_OK;
+}
+
+int rf_swing_solve(rf_swing_model *model, const double y0[2], double t0, double t1,
+                   const rf_dopri5_options *opts, const double *restrict t_eval, size_t n_eval,
+                   double *restrict y_eval, rf_trajectory *traj, rf_dopri5_stats *stats)
+{
+    if (!(model->inertia > 0.0) || !isfinite(model->inertia) || !(model->damping >= 0.0) ||
+        !isfinite(model->damping) || !(model->stiffness >= 0.0) || !isfinite(model->stiffness) ||
+        rf_load_check(&model->load) != RF_OK) {
+        stats->nfev = stats->naccept = stats->nreject = 0;
+        stats->t = t0;
+        return RF_ERR_BAD_INPUT;
+    }
+    model->load.cursor = 0;
+    return rf_dopri5_solve(2, rf_swing_rhs, model, t0, y0, t1, opts, t_eval, n_eval, y_eval,
+                           traj, stats);
+}

@@ -1,0 +1,64 @@
+/*
+ * Boom swing dynamics (MODEL.md sec. 5, paper Eq. 8):
+ *
+ *     J theta'' + c theta' + k theta = M(t),   state y = (theta, theta').
+ *
+ * J is the inertia about the lift pivot, c = lr^2 cos(theta3) c_h and
+ * k = lr^2 cos(theta3) k_h the rotational damping and stiffness; Python
+ * derives them from the configuration.  The moment M(t) comes from an
+ * rf_load, the one place where load models plug in.
+ */
+#ifndef RF_SWING_H
+#define RF_SWING_H
+
+#include <stddef.h>
+
+#include "rf_dopri5.h"
+
+typedef enum {
+    /* M(t) = constant + sum_k amplitude_k * sin(omega_k * t + phase_k) */
+    RF_LOAD_HARMONIC = 0,
+    /* M(t) linear between samples (t_k, m_k); t_k strictly increasing */
+    RF_LOAD_SAMPLED = 1
+} rf_load_kind;
+
+typedef struct {
+    rf_load_kind kind;
+    /* harmonic */
+    double constant;          /* N m */
+    size_t n_harmonics;
+    const double *amplitude;  /* N m */
+    const double *omega;      /* rad/s */
+    const double *phase;      /* rad */
+    /* sampled */
+    size_t n_samples;         /* >= 2 */
+    const double *sample_t;   /* s, strictly increasing */
+    const double *sample_m;   /* N m */
+    size_t cursor;            /* search hint; the evaluator updates it */
+} rf_load;
+
+/* Check an rf_load's data (finite values, sorted samples). */
+int rf_load_check(const rf_load *load);
+
+/* Moment at time t into *m.  RF_ERR_LOAD_RANGE outside a sampled load's span. */
+int rf_load_moment(rf_load *load, double t, double *m);
+
+/* Moment at n times (batch). */
+int rf_load_moment_many(rf_load *load, size_t n, const double *restrict t, double *restrict m);
+
+typedef struct {
+    double inertia;   /* J, kg m^2, > 0 */
+    double damping;   /* c, N m s/rad, >= 0 */
+    double stiffness; /* k, N m/rad, >= 0 */
+    rf_load load;
+} rf_swing_model;
+
+/* rf_rhs_fn for the swing model; ctx is an rf_swing_model*. */
+int rf_swing_rhs(double t, const double *restrict y, double *restrict dydt, void *ctx);
+
+/* Integrate the swing from y0 = (theta, theta') over [t0, t1]; see rf_dopri5_solve. */
+int rf_swing_solve(rf_swing_model *model, const double y0[2], double t0, double t1,
+                   const rf_dopri5_options *opts, const double *restrict t_eval, size_t n_eval,
+                   double *restrict y_eval, rf_trajectory *traj, rf_dopri5_stats *stats);
+
+#endif /* RF_SWING_H */

@@ -1,0 +1,319 @@
+/*
+ * Standalone tests of the roadform C core (no Python): build and run with
+ *     make -C csrc test
+ * Prints one line per failed check and a closing "N passed, N failed" line.
+ */
+#include <float.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+
+#include "../rf_dopri5.h"
+#include "../rf_status.h"
+#include "../rf_swing.h"
+
+static int n_pass = 0, n_fail = 0;
+
+#define CHECK(cond, ...)                                                                   \
+    do {                                                                                   \
+        if (cond) {                                                                        \
+            n_pass++;                                                                      \
+        } else {                                                                           \
+            n_fail++;                                                                      \
+            printf("FAIL %s:%d: ", __FILE__, __LINE__);                                    \
+            printf(__VA_ARGS__);                                                           \
+            printf("\n");                                                                  \
+        }                                                                                  \
+    } while (0)
+
+#define CLOSE(a, b, tol) (fabs((a) - (b)) <= (tol))
+
+/* ---------------- tableau ---------------- */
+
+static void test_tableau(void)
+{
+    const double tol = 1e-15;
+    for (int i = 1; i < 7; i++) {
+        double row = 0.0;
+        for (int j = 0; j < 6; j++)
+            row += rf_dopri5_A[i][j];
+        CHECK(CLOSE(row, rf_dopri5_C[i], tol), "row %d of A sums to %.17g, c = %.17g", i, row,
+              rf_dopri5_C[i]);
+    }
+    double sb = 0.0, se = 0.0;
+    for (int j = 0; j < 6; j++) {
+        sb += rf_dopri5_B[j];
+        CHECK(rf_dopri5_A[6][j] == rf_dopri5_B[j], "FSAL row differs from b at %d", j);
+    }
+    for (int j = 0; j < 7; j++)
+        se += rf_dopri5_E[j];
+    CHECK(CLOSE(sb, 1.0, tol), "sum b = %.17g", sb);
+    CHECK(CLOSE(se, 0.0, tol), "sum e = %.17g", se);
+    /* quadrature order conditions of the 5th-order weights: sum b c^(q-1) = 1/q */
+    for (int q = 1; q <= 5; q++) {
+        double s = 0.0;
+        for (int j = 0; j < 6; j++)
+            s += rf_dopri5_B[j] * pow(rf_dopri5_C[j], q - 1);
+        CHECK(CLOSE(s, 1.0 / q, 1e-14), "sum b c^%d = %.17g, want 1/%d", q - 1, s, q);
+    }
+    /* the interpolant at x = 1 reproduces the step: sum_k P[j][k] = b_j (b_7 = 0) */
+    for (int j = 0; j < 7; j++) {
+        double s = 0.0;
+        for (int k = 0; k < 4; k++)
+            s += rf_dopri5_P[j][k];
+        double b = j < 6 ? rf_dopri5_B[j] : 0.0;
+        CHECK(CLOSE(s, b, 1e-14), "P row %d sums to %.17g, b = %.17g", j, s, b);
+    }
+}
+
+/* ---------------- test problems ---------------- */
+
+static int rhs_decay(double t, const double *restrict y, double *restrict f, void *ctx)
+{
+    (void)t;
+    (void)ctx;
+    f[0] = -y[0];
+    return RF_OK;
+}
+
+/* n = 3: a damped rotation in (y0, y1) and a decay in y2 */
+static int rhs_rot3(double t, const double *restrict y, double *restrict f, void *ctx)
+{
+    (void)t;
+    (void)ctx;
+    const double a = 0.1, w = 2.0;
+    f[0] = -a * y[0] - w * y[1];
+    f[1] = w * y[0] - a * y[1];
+    f[2] = -0.5 * y[2];
+    return RF_OK;
+}
+
+static void rot3_exact(double t, double *y)
+{
+    double e = exp(-0.1 * t);
+    y[0] = e * cos(2.0 * t);
+    y[1] = e * sin(2.0 * t);
+    y[2] = exp(-0.5 * t);
+}
+
+static int rhs_blowup(double t, const double *restrict y, double *restrict f, void *ctx)
+{
+    (void)t;
+    (void)ctx;
+    f[0] = y[0] * y[0]; /* y = 1/(1 - t) */
+    return RF_OK;
+}
+
+static int rhs_fails(double t, const double *restrict y, double *restrict f, void *ctx)
+{
+    (void)y;
+    (void)ctx;
+    f[0] = 1.0;
+    return t > 0.5 ? RF_ERR_RHS : RF_OK;
+}
+
+static void test_decay_convergence(void)
+{
+    double prev_err = INFINITY;
+    for (int e = 3; e <= 11; e += 2) {
+        rf_dopri5_options o = rf_dopri5_default_options();
+        o.rtol = pow(10.0, -e);
+        o.atol = o.rtol * 1e-3;
+        double y0 = 1.0, t_eval[3] = {0.0, 1.3, 5.0}, y_eval[3];
+        rf_dopri5_stats st;
+        int status = rf_dopri5_solve(1, rhs_decay, NULL, 0.0, &y0, 5.0, &o, t_eval, 3, y_eval,
+                                     NULL, &st);
+        CHECK(status == RF_OK, "decay status %d", status);
+        double err = fmax(fabs(y_eval[1] - exp(-1.3)), fabs(y_eval[2] - exp(-5.0)));
+        CHECK(y_eval[0] == 1.0, "t_eval = t0 gives y0 exactly, got %.17g", y_eval[0]);
+        CHECK(err < 50.0 * o.rtol, "rtol 1e-%d: error %.3g", e, err);
+        CHECK(err < prev_err, "error did not fall with rtol: %.3g >= %.3g", err, prev_err);
+        CHECK(st.nfev == 2 + 6 * (st.naccept + st.nreject),
+              "nfev %ld != 2 + 6*(%ld + %ld)", st.nfev, st.naccept, st.nreject);
+        prev_err = err;
+    }
+}
+
+static void test_three_states_and_dense(void)
+{
+    rf_dopri5_options o = rf_dopri5_default_options();
+    o.rtol = 1e-10;
+    o.atol = 1e-12;
+    double y0[3] = {1.0, 0.0, 1.0};
+    enum { NE = 41 };
+    double t_eval[NE], y_eval[NE * 3];
+    for (int k = 0; k < NE; k++)
+        t_eval[k] = 10.0 * k / (NE - 1);
+    rf_trajectory traj;
+    rf_dopri5_stats st;
+    int status = rf_dopri5_solve(3, rhs_rot3, NULL, 0.0, y0, 10.0, &o, t_eval, NE, y_eval, &traj,
+                                 &st);
+    CHECK(status == RF_OK, "rot3 status %d", status);
+    double worst = 0.0;
+    for (int k = 0; k < NE; k++) {
+        double ex[3];
+        rot3_exact(t_eval[k], ex);
+        for (int i = 0; i < 3; i++)
+            worst = fmax(worst, fabs(y_eval[3 * k + i] - ex[i]));
+    }
+    /* the interpolant is 4th order: looser than the step error */
+    CHECK(worst < 1e-7, "dense output error %.3g", worst);
+    CHECK(traj.length == (size_t)st.naccept + 1, "trajectory length %zu, steps %ld", traj.length,
+          st.naccept);
+    CHECK(traj.t[0] == 0.0 && traj.t[traj.length - 1] == 10.0, "trajectory ends %g %g",
+          traj.t[0], traj.t[traj.length - 1]);
+    double worst_step = 0.0;
+    for (size_t k = 0; k < traj.length; k++) {
+        double ex[3];
+        rot3_exact(traj.t[k], ex);
+        for (int i = 0; i < 3; i++)
+            worst_step = fmax(worst_step, fabs(traj.y[3 * k + i] - ex[i]));
+    }
+    CHECK(worst_step < 1e-8, "step error %.3g", worst_step);
+    rf_trajectory_free(&traj);
+}
+
+static void test_stepper_max_step(void)
+{
+    rf_dopri5_options o = rf_dopri5_default_options();
+    o.max_step = 0.05;
+    double y0 = 1.0;
+    rf_dopri5 *s = NULL;
+    int status = rf_dopri5_new(&s, 1, rhs_decay, NULL, 0.0, &y0, 1.0, &o);
+    CHECK(status == RF_OK && s, "stepper new %d", status);
+    if (!s)
+        return;
+    int steps = 0;
+    double t_prev = 0.0, h_max = 0.0;
+    while (!rf_dopri5_done(s) && steps < 1000) {
+        status = rf_dopri5_step(s);
+        if (status != RF_OK)
+            break;
+        h_max = fmax(h_max, rf_dopri5_t(s) - t_prev);
+        t_prev = rf_dopri5_t(s);
+        steps++;
+    }
+    CHECK(status == RF_OK && rf_dopri5_t(s) == 1.0, "stepper ended at %g, status %d",
+          rf_dopri5_t(s), status);
+    CHECK(h_max <= 0.05 * (1 + 1e-15), "largest step %.17g > max_step", h_max);
+    CHECK(steps >= 20, "only %d steps with max_step 0.05", steps);
+    rf_dopri5_free(s);
+}
+
+static void test_failures(void)
+{
+    rf_dopri5_options o = rf_dopri5_default_options();
+    rf_dopri5_stats st;
+    double y0 = 1.0;
+
+    int status = rf_dopri5_solve(1, rhs_blowup, NULL, 0.0, &y0, 2.0, &o, NULL, 0, NULL, NULL, &st);
+    CHECK(status == RF_ERR_STEP_UNDERFLOW || status == RF_ERR_NONFINITE,
+          "blow-up gives status %d", status);
+    CHECK(st.t > 0.99 && st.t < 1.0, "blow-up stopped at t = %.17g, want just below 1", st.t);
+
+    o.max_steps = 10;
+    status = rf_dopri5_solve(1, rhs_blowup, NULL, 0.0, &y0, 2.0, &o, NULL, 0, NULL, NULL, &st);
+    CHECK(status == RF_ERR_MAX_STEPS, "max_steps gives status %d", status);
+    CHECK(st.naccept + st.nreject == 10, "attempts %ld", st.naccept + st.nreject);
+
+    o = rf_dopri5_default_options();
+    status = rf_dopri5_solve(1, rhs_fails, NULL, 0.0, &y0, 1.0, &o, NULL, 0, NULL, NULL, &st);
+    CHECK(status == RF_ERR_RHS, "rhs failure gives status %d", status);
+
+    const double bad_rtol[] = {0.0, -1.0, 1e-17, NAN, INFINITY};
+    for (int i = 0; i < 5; i++) {
+        o = rf_dopri5_default_options();
+        o.rtol = bad_rtol[i];
+        status = rf_dopri5_solve(1, rhs_decay, NULL, 0.0, &y0, 1.0, &o, NULL, 0, NULL, NULL, &st);
+        CHECK(status == RF_ERR_BAD_INPUT, "rtol %g accepted (%d)", bad_rtol[i], status);
+    }
+    o = rf_dopri5_default_options();
+    status = rf_dopri5_solve(1, rhs_decay, NULL, 1.0, &y0, 1.0, &o, NULL, 0, NULL, NULL, &st);
+    CHECK(status == RF_ERR_BAD_INPUT, "empty interval accepted (%d)", status);
+    o.max_step = 0.0;
+    status = rf_dopri5_solve(1, rhs_decay, NULL, 0.0, &y0, 1.0, &o, NULL, 0, NULL, NULL, &st);
+    CHECK(status == RF_ERR_BAD_INPUT, "max_step 0 accepted (%d)", status);
+    o = rf_dopri5_default_options();
+    double t_eval[2] = {0.5, 0.2}, y_eval[2];
+    status = rf_dopri5_solve(1, rhs_decay, NULL, 0.0, &y0, 1.0, &o, t_eval, 2, y_eval, NULL, &st);
+    CHECK(status == RF_ERR_BAD_INPUT, "unsorted t_eval accepted (%d)", status);
+    double y_nan = NAN;
+    status = rf_dopri5_solve(1, rhs_decay, NULL, 0.0, &y_nan, 1.0, &o, NULL, 0, NULL, NULL, &st);
+    CHECK(status == RF_ERR_BAD_INPUT, "NaN y0 accepted (%d)", status);
+}
+
+/* ---------------- swing model and loads ---------------- */
+
+static void test_sampled_load(void)
+{
+    double ts[4] = {0.0, 1.0, 2.0, 4.0}, ms[4] = {0.0, 10.0, -10.0, 0.0};
+    rf_load load = {0};
+    load.kind = RF_LOAD_SAMPLED;
+    load.n_samples = 4;
+    load.sample_t = ts;
+    load.sample_m = ms;
+    CHECK(rf_load_check(&load) == RF_OK, "valid samples rejected");
+    const double tq[6] = {0.0, 0.5, 3.0, 1.5, 4.0, 1.0};
+    const double want[6] = {0.0, 5.0, -5.0, 0.0, 0.0, 10.0};
+    for (int i = 0; i < 6; i++) {
+        double m = NAN;
+        int status = rf_load_moment(&load, tq[i], &m);
+        CHECK(status == RF_OK && CLOSE(m, want[i], 1e-14), "M(%g) = %g, want %g", tq[i], m,
+              want[i]);
+    }
+    double m;
+    CHECK(rf_load_moment(&load, 4.0000001, &m) == RF_ERR_LOAD_RANGE, "no range error above");
+    CHECK(rf_load_moment(&load, -1e-9, &m) == RF_ERR_LOAD_RANGE, "no range error below");
+    ts[2] = 1.0;
+    CHECK(rf_load_check(&load) == RF_ERR_BAD_INPUT, "repeated sample time accepted");
+}
+
+static void test_swing_free_vibration(void)
+{
+    /* J th'' + c th' + k th = 0, th(0) = th0: underdamped closed form */
+    const double J = 63945.0, k = 1.6608e8, c = 2.0e4, th0 = 1e-3;
+    rf_swing_model model = {0};
+    model.inertia = J;
+    model.damping = c;
+    model.stiffness = k;
+    model.load.kind = RF_LOAD_HARMONIC;
+    rf_dopri5_options o = rf_dopri5_default_options();
+    o.rtol = 1e-10;
+    o.atol = 1e-14;
+    double y0[2] = {th0, 0.0};
+    enum { NE = 101 };
+    double t_eval[NE], y_eval[2 * NE];
+    for (int i = 0; i < NE; i++)
+        t_eval[i] = 0.5 * i / (NE - 1);
+    rf_dopri5_stats st;
+    int status = rf_swing_solve(&model, y0, 0.0, 0.5, &o, t_eval, NE, y_eval, NULL, &st);
+    CHECK(status == RF_OK, "swing status %d", status);
+    const double wn = sqrt(k / J), zeta = c / (2.0 * sqrt(k * J));
+    const double wd = wn * sqrt(1.0 - zeta * zeta);
+    double worst = 0.0;
+    for (int i = 0; i < NE; i++) {
+        double t = t_eval[i];
+        double ex = th0 * exp(-zeta * wn * t) * (cos(wd * t) + zeta * wn / wd * sin(wd * t));
+        worst = fmax(worst, fabs(y_eval[2 * i] - ex));
+    }
+    CHECK(worst < 1e-9 * th0 * 100, "free vibration error %.3g rad", worst);
+
+    model.inertia = 0.0;
+    status = rf_swing_solve(&model, y0, 0.0, 0.5, &o, NULL, 0, NULL, NULL, &st);
+    CHECK(status == RF_ERR_BAD_INPUT, "zero inertia accepted (%d)", status);
+}
+
+int main(void)
+{
+    test_tableau();
+    test_decay_convergence();
+    test_three_states_and_dense();
+    test_stepper_max_step();
+    test_failures();
+    test_sampled_load();
+    test_swing_free_vibration();
+    for (int s = 0; s <= 8; s++)
+        CHECK(rf_status_message(s) != NULL, "no message for status %d", s);
+    printf("%d passed, %d failed\n", n_pass, n_fail);
+    return n_fail ? EXIT_FAILURE : EXIT_SUCCESS;
+}

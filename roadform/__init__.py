@@ -1,0 +1,35 @@
+"""roadform: the roadway contour a roadheader's cutting head leaves, and how boom vibration roughens it.
+
+SI units throughout (m, s, kg, N, Pa, rad); configuration files and dicts
+use unit-suffixed names (``*_mm``, ``*_deg``) at the edges.
+
+Main entry points
+-----------------
+presets.EBZ200
+    The founding paper's machine (Liu et al. 2021).
+simulate_swing
+    Boom swing ODE (Eq. 8) by Dormand-Prince 5(4) in C.
+"""
+
+from . import errors, presets
+from .config import (BoomDynamics, HeadGeometry, Machine, ModalSummary, Operation,
+                     RoadheaderConfig, load_config)
+from .swing import HarmonicLoad, SampledLoad, SwingResult, simulate_swing
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "BoomDynamics",
+    "HarmonicLoad",
+    "HeadGeometry",
+    "Machine",
+    "ModalSummary",
+    "Operation",
+    "RoadheaderConfig",
+    "SampledLoad",
+    "SwingResult",
+    "errors",
+    "load_config",
+    "presets",
+    "simulate_swing",
+]

@@ -1,0 +1,415 @@
+"""Configuration of a roadheader: frozen, validated dataclasses in SI units.
+
+A :class:`RoadheaderConfig` bundles four sections:
+
+* :class:`Machine` -- link lengths of the kinematic chain (MODEL.md sec. 1),
+* :class:`HeadGeometry` -- the "ball crown + cone" cutting head (sec. 2),
+* :class:`BoomDynamics` -- masses, lengths and the lift cylinder (sec. 5),
+* :class:`Operation` -- lift and slew angle, feed step, telescopic extension.
+
+Attributes hold SI values (m, rad, kg, Pa).  Dicts and TOML files use
+external names that carry their unit (``crown_radius_mm``, ``lift_angle_deg``,
+``bulk_modulus_MPa``), so a file says what its numbers mean.  Every value is
+checked on construction; a bad one raises :class:`~roadform.errors.ParameterError`
+naming the field, the value and the allowed range.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import numbers
+import os
+import tomllib
+from dataclasses import dataclass, field
+from typing import Any, ClassVar
+
+from ._units import from_si, si_name, to_si
+from .errors import ParameterError, ParameterTypeError
+
+__all__ = [
+    "Machine",
+    "HeadGeometry",
+    "BoomDynamics",
+    "Operation",
+    "RoadheaderConfig",
+    "ModalSummary",
+    "load_config",
+]
+
+INF = math.inf
+
+
+def quantity(unit: str, doc: str, *, low: float = -INF, high: float = INF,
+             low_open: bool = False, high_open: bool = False, default: Any = dataclasses.MISSING):
+    """A dataclass field holding an SI value, with its edge unit and allowed range.
+
+    `low` and `high` are given in the edge `unit`, as the error message shows them.
+    """
+    return field(default=default, metadata={
+        "unit": unit, "doc": doc, "low": low, "high": high,
+        "low_open": low_open, "high_open": high_open,
+    })
+
+
+def _range_text(meta: dict) -> str:
+    lo = "(" if meta["low_open"] or meta["low"] == -INF else "["
+    hi = ")" if meta["high_open"] or meta["high"] == INF else "]"
+    return f"{lo}{meta['low']:g}, {meta['high']:g}{hi} {meta['unit']} (finite)"
+
+
+class _Section:
+    """Shared machinery: validation, edge-unit dicts, repr."""
+
+    #: name of the section in dicts and TOML files
+    section: ClassVar[str] = ""
+
+    def __post_init__(self) -> None:
+        for f in dataclasses.fields(self):
+            value = getattr(self, f.name)
+            meta = f.metadata
+            key = f"{type(self).__name__}.{f.name}"
+            if isinstance(value, bool) or not isinstance(value, numbers.Real):
+                raise ParameterTypeError(
+                    f"{key} must be a real number in {si_name(meta['unit'])}, "
+                    f"got {type(value).__name__} {value!r}")
+            value = float(value)
+            edge = from_si(value, meta["unit"])
+            ok = math.isfinite(value) and (
+                (edge > meta["low"] if meta["low_open"] else edge >= meta["low"])
+                and (edge < meta["high"] if meta["high_open"] else edge <= meta["high"]))
+            if not ok:
+                raise ParameterError(f"{key}_{meta['unit']}", edge, _range_text(meta))
+            object.__setattr__(self, f.name, value)
+        self._check_consistency()
+
+    def _check_consistency(self) -> None:
+        """Checks between fields; overridden where needed."""
+
+    # -- dicts with unit-suffixed keys ------------------------------------
+    @classmethod
+    def external_keys(cls) -> dict[str, str]:
+        """Map of external (unit-suffixed) key -> attribute name."""
+        return {f"{f.name}_{f.metadata['unit']}": f.name for f in dataclasses.fields(cls)}
+
+    def to_dict(self) -> dict[str, float]:
+        """Values in edge units under unit-suffixed keys (``{"crown_radius_mm": 416.0, ...}``)."""
+        return {f"{f.name}_{f.metadata['unit']}": from_si(getattr(self, f.name), f.metadata["unit"])
+                for f in dataclasses.fields(self)}
+
+    @classmethod
+    def from_dict(cls, values: dict[str, Any]):
+        """Build from unit-suffixed keys, as written by :meth:`to_dict`.
+
+        Keys left out take their defaults; unknown keys are an error.
+        """
+        if not isinstance(values, dict):
+            raise ParameterTypeError(f"{cls.__name__} expects a dict, got {type(values).__name__}")
+        keys = cls.external_keys()
+        unknown = sorted(set(values) - set(keys))
+        if unknown:
+            raise ParameterError(f"{cls.__name__} key {unknown[0]!r}", values[unknown[0]],
+                                 "one of " + ", ".join(keys))
+        kwargs = {}
+        for key, name in keys.items():
+            if key in values:
+                value = values[key]
+                if isinstance(value, bool) or not isinstance(value, numbers.Real):
+                    raise ParameterTypeError(
+                        f"{cls.__name__}.{key} must be a number, got {type(value).__name__} {value!r}")
+                unit = key[len(name) + 1:]
+                kwargs[name] = to_si(float(value), unit)
+        missing = [k for k, n in keys.items()
+                   if n not in kwargs and cls.__dataclass_fields__[n].default is dataclasses.MISSING]
+        if missing:
+            raise ParameterError(f"{cls.__name__} key {missing[0]!r}", None, "required")
+        return cls(**kwargs)
+
+    def __repr__(self) -> str:
+        items = ", ".join(f"{k}={v:.10g}" for k, v in self.to_dict().items())
+        return f"{type(self).__name__}({items})"
+
+
+@dataclass(frozen=True, repr=False)
+class Machine(_Section):
+    """Link lengths of the kinematic chain (MODEL.md sec. 1, paper Eq. 9), m.
+
+    The chain is ``Tr(0, a0+d0, b1) . [Rz(theta1) | (0, a1, b2)] .
+    [Rx(theta2) | (0, a2, b3)] . Tr(0, a3+d, 0) . Tr(0, a4, 0)``: the a's run
+    along the roadway/boom, the b's are heights.
+    """
+
+    section: ClassVar[str] = "machine"
+
+    a0: float = quantity("mm", "offset of the machine frame along the roadway")
+    a1: float = quantity("mm", "turntable centre ahead of the machine frame", low=0.0)
+    a2: float = quantity("mm", "lift pivot ahead of the turntable axis", low=0.0)
+    a3: float = quantity("mm", "boom length from lift pivot to telescopic joint", low=0.0)
+    a4: float = quantity("mm", "telescopic joint to the head tip O4", low=0.0)
+    b1: float = quantity("mm", "machine frame height")
+    b2: float = quantity("mm", "turntable height above the frame")
+    b3: float = quantity("mm", "lift pivot height above the turntable")
+
+    def _check_consistency(self) -> None:
+        if not self.a3 + self.a4 > 0.0:
+            raise ParameterError("Machine.a3_mm + a4_mm", (self.a3 + self.a4) * 1e3, "> 0 mm")
+
+
+@dataclass(frozen=True, repr=False)
+class HeadGeometry(_Section):
+    """"Ball crown + cone" cutting head (MODEL.md sec. 2), a solid of revolution.
+
+    In the head frame (origin O4 at the tip, y4 forward along the axis, z4
+    radial) the meridian outline is the crown arc O4-C1 about Oj = (-r1, 0),
+    the cone segment C1-C2 and the back face C2-C3.
+    """
+
+    section: ClassVar[str] = "head"
+
+    crown_radius: float = quantity("mm", "r1, radius of the ball crown", low=0.0, low_open=True)
+    crown_half_angle: float = quantity("deg", "alpha, polar half-angle of the crown",
+                                       low=0.0, high=180.0, low_open=True)
+    cone_angle: float = quantity("deg", "beta, angle of the cone generator to the radial "
+                                 "direction (90 = cylinder)", low=0.0, high=90.0, low_open=True)
+    cone_length: float = quantity("mm", "m1, axial position of the cone's back end behind Oj")
+    back_radius: float = quantity("mm", "radius where the back face C2-C3 ends (assumed 0 for "
+                                  "EBZ200: the paper does not give C3)", low=0.0, default=0.0)
+
+    def _check_consistency(self) -> None:
+        r1, a = self.crown_radius, self.crown_half_angle
+        axial_cone = self.cone_length + r1 * math.cos(a)
+        if not axial_cone > 0.0:
+            raise ParameterError("HeadGeometry.cone_length_mm", self.cone_length * 1e3,
+                                 f"> -r1*cos(alpha) = {-r1 * math.cos(a) * 1e3:.6g} mm "
+                                 "(C2 must lie behind C1)")
+        if self.back_radius > self.cone_end_radius:
+            raise ParameterError("HeadGeometry.back_radius_mm", self.back_radius * 1e3,
+                                 f"[0, {self.cone_end_radius * 1e3:.6g}] mm (the radius of C2)")
+
+    @property
+    def cone_end_radius(self) -> float:
+        """Radius of C2, the cone's back end (m): ``r1 sin(alpha) + (m1 + r1 cos(alpha)) / tan(beta)``."""
+        r1, a, b = self.crown_radius, self.crown_half_angle, self.cone_angle
+        return r1 * math.sin(a) + (self.cone_length + r1 * math.cos(a)) * math.cos(b) / math.sin(b)
+
+    @property
+    def nodes(self) -> dict[str, tuple[float, float]]:
+        """Key nodes O4, Oj, C1, C2, C3 as (y4, z4) in the head frame (m)."""
+        r1, a, m1 = self.crown_radius, self.crown_half_angle, self.cone_length
+        return {
+            "O4": (0.0, 0.0),
+            "Oj": (-r1, 0.0),
+            "C1": (-r1 * (1.0 - math.cos(a)), r1 * math.sin(a)),
+            "C2": (-(r1 + m1), self.cone_end_radius),
+            "C3": (-(r1 + m1), self.back_radius),
+        }
+
+
+@dataclass(frozen=True)
+class ModalSummary:
+    """Modal properties of the swing oscillator (MODEL.md sec. 5)."""
+
+    natural_frequency: float  #: undamped natural frequency f_n, Hz
+    damping_ratio: float  #: zeta = c / (2 sqrt(k J)), dimensionless
+    static_compliance: float  #: 1 / k, rad per N m
+
+    def __str__(self) -> str:
+        return (f"f_n = {self.natural_frequency:.4g} Hz, zeta = {self.damping_ratio:.3g}, "
+                f"static compliance = {self.static_compliance:.4g} rad/(N m)")
+
+
+@dataclass(frozen=True, repr=False)
+class BoomDynamics(_Section):
+    """Cutting part as a rigid body on a hydraulic spring (MODEL.md sec. 5, paper Table 1).
+
+    The swing angle theta obeys ``J theta'' + c theta' + k theta = M(t)`` with
+    ``J = (4 m1 + m2) l^2 / 4`` (Eq. 7), ``k = lr^2 cos(theta3) k_h``,
+    ``c = lr^2 cos(theta3) c_h`` and ``k_h = 4 beta_e A_p^2 / V_t`` (Eq. 3-4, 8).
+    """
+
+    section: ClassVar[str] = "dynamics"
+
+    head_mass: float = quantity("kg", "m1, concentrated mass of the cutting head",
+                                low=0.0, low_open=True)
+    boom_mass: float = quantity("kg", "m2, mass of the boom, centroid at mid-length", low=0.0)
+    boom_length: float = quantity("m", "l, lift pivot to the head's centre of mass",
+                                  low=0.0, low_open=True)
+    axial_arm: float = quantity("m", "b, lever arm of the axial force about the pivot", low=0.0)
+    bulk_modulus: float = quantity("MPa", "beta_e, effective bulk modulus of the oil",
+                                   low=0.0, low_open=True)
+    piston_area: float = quantity("m2", "A_p, mean piston area of the two chambers",
+                                  low=0.0, low_open=True)
+    cylinder_volume: float = quantity("m3", "V_t, mean total volume of the two chambers",
+                                      low=0.0, low_open=True)
+    cylinder_arm: float = quantity("m", "l_r, lift pivot to the cylinder's pivot",
+                                   low=0.0, low_open=True)
+    cylinder_damping: float = quantity("N_s_per_m", "c_h, viscous damping of the cylinder",
+                                       low=0.0)
+    cylinder_angle: float = quantity("deg", "theta3, angle between the lift cylinder and the "
+                                     "boom", low=-90.0, high=90.0, low_open=True, high_open=True,
+                                     default=0.0)
+
+    @property
+    def inertia(self) -> float:
+        """J, moment of inertia about the lift pivot (kg m^2), Eq. 7."""
+        return (4.0 * self.head_mass + self.boom_mass) * self.boom_length**2 / 4.0
+
+    @property
+    def hydraulic_stiffness(self) -> float:
+        """k_h = 4 beta_e A_p^2 / V_t, stiffness of the hydraulic spring (N/m), Eq. 3."""
+        return 4.0 * self.bulk_modulus * self.piston_area**2 / self.cylinder_volume
+
+    @property
+    def stroke(self) -> float:
+        """S = V_t / A_p, cylinder stroke (m), Eq. 4."""
+        return self.cylinder_volume / self.piston_area
+
+    @property
+    def _lever(self) -> float:
+        return self.cylinder_arm**2 * math.cos(self.cylinder_angle)
+
+    @property
+    def rotational_stiffness(self) -> float:
+        """k = l_r^2 cos(theta3) k_h (N m/rad), Eq. 8."""
+        return self._lever * self.hydraulic_stiffness
+
+    @property
+    def rotational_damping(self) -> float:
+        """c = l_r^2 cos(theta3) c_h (N m s/rad), Eq. 8."""
+        return self._lever * self.cylinder_damping
+
+    @property
+    def natural_angular_frequency(self) -> float:
+        """omega_n = sqrt(k / J) (rad/s)."""
+        return math.sqrt(self.rotational_stiffness / self.inertia)
+
+    @property
+    def natural_frequency(self) -> float:
+        """f_n = omega_n / (2 pi) (Hz)."""
+        return self.natural_angular_frequency / (2.0 * math.pi)
+
+    @property
+    def damping_ratio(self) -> float:
+        """zeta = c / (2 sqrt(k J)) (dimensionless)."""
+        return self.rotational_damping / (2.0 * math.sqrt(self.rotational_stiffness * self.inertia))
+
+    @property
+    def static_compliance(self) -> float:
+        """1 / k, static swing per unit moment (rad per N m)."""
+        return 1.0 / self.rotational_stiffness
+
+    def modal_summary(self) -> ModalSummary:
+        """Natural frequency, damping ratio and static compliance."""
+        return ModalSummary(self.natural_frequency, self.damping_ratio, self.static_compliance)
+
+
+@dataclass(frozen=True, repr=False)
+class Operation(_Section):
+    """Operating point: joint values of the cut (MODEL.md sec. 1)."""
+
+    section: ClassVar[str] = "operation"
+
+    lift_angle: float = quantity("deg", "theta2, commanded lift angle of the boom",
+                                 low=-90.0, high=90.0, low_open=True, high_open=True)
+    feed_step: float = quantity("mm", "d0 advance between cuts", low=0.0, low_open=True)
+    slew_angle: float = quantity("deg", "theta1, slew (horizontal swing) angle",
+                                 low=-90.0, high=90.0, low_open=True, high_open=True, default=0.0)
+    extension: float = quantity("mm", "d, telescopic extension", low=0.0, default=0.0)
+
+
+_SECTIONS = (Machine, HeadGeometry, BoomDynamics, Operation)
+
+
+@dataclass(frozen=True)
+class RoadheaderConfig:
+    """A complete roadheader configuration.
+
+    Parameters
+    ----------
+    name : str
+        Label used in reports and plots.
+    machine, head, dynamics, operation
+        The four sections.
+    """
+
+    name: str
+    machine: Machine
+    head: HeadGeometry
+    dynamics: BoomDynamics
+    operation: Operation
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.name, str):
+            raise ParameterTypeError(f"RoadheaderConfig.name must be a str, got {self.name!r}")
+        for cls in _SECTIONS:
+            value = getattr(self, cls.section)
+            if not isinstance(value, cls):
+                raise ParameterTypeError(f"RoadheaderConfig.{cls.section} must be a {cls.__name__}, "
+                                         f"got {type(value).__name__}")
+
+    def replace(self, **sections: Any) -> "RoadheaderConfig":
+        """A copy with some sections (or the name) replaced."""
+        return dataclasses.replace(self, **sections)
+
+    def to_dict(self) -> dict[str, Any]:
+        """Nested dict in edge units, e.g. ``{"name": ..., "head": {"crown_radius_mm": 416.0}}``."""
+        out: dict[str, Any] = {"name": self.name}
+        for cls in _SECTIONS:
+            out[cls.section] = getattr(self, cls.section).to_dict()
+        return out
+
+    @classmethod
+    def from_dict(cls, values: dict[str, Any]) -> "RoadheaderConfig":
+        """Inverse of :meth:`to_dict`; every section is required."""
+        if not isinstance(values, dict):
+            raise ParameterTypeError(f"RoadheaderConfig expects a dict, got {type(values).__name__}")
+        allowed = {"name"} | {c.section for c in _SECTIONS}
+        unknown = sorted(set(values) - allowed)
+        if unknown:
+            raise ParameterError(f"RoadheaderConfig key {unknown[0]!r}", values[unknown[0]],
+                                 "one of " + ", ".join(sorted(allowed)))
+        missing = sorted(allowed - set(values) - {"name"})
+        if missing:
+            raise ParameterError(f"RoadheaderConfig section [{missing[0]}]", None, "required")
+        sections = {c.section: c.from_dict(values[c.section]) for c in _SECTIONS}
+        return cls(name=values.get("name", "unnamed"), **sections)
+
+    def to_toml(self, path: str | os.PathLike | None = None) -> str:
+        """TOML text of the configuration; also written to `path` if given."""
+        lines = ["# roadform configuration; every key carries its unit",
+                 f"name = {_toml_string(self.name)}"]
+        for cls in _SECTIONS:
+            lines += ["", f"[{cls.section}]"]
+            for key, value in getattr(self, cls.section).to_dict().items():
+                lines.append(f"{key} = {value!r}")
+        text = "\n".join(lines) + "\n"
+        if path is not None:
+            with open(path, "w", encoding="utf-8") as fh:
+                fh.write(text)
+        return text
+
+    @classmethod
+    def from_toml(cls, path: str | os.PathLike) -> "RoadheaderConfig":
+        """Read a configuration written by :meth:`to_toml`."""
+        with open(path, "rb") as fh:
+            return cls.from_toml_text(fh.read().decode("utf-8"))
+
+    @classmethod
+    def from_toml_text(cls, text: str) -> "RoadheaderConfig":
+        """Parse TOML text (see :meth:`to_toml`)."""
+        try:
+            values = tomllib.loads(text)
+        except tomllib.TOMLDecodeError as exc:
+            raise ParameterError("TOML text", text[:40] + "...", f"valid TOML ({exc})") from None
+        return cls.from_dict(values)
+
+
+def _toml_string(text: str) -> str:
+    escaped = text.replace("\\", "\\\\").replace('"', '\\"')
+    escaped = "".join(c if c.isprintable() else f"\\u{ord(c):04x}" for c in escaped)
+    return f'"{escaped}"'
+
+
+def load_config(path: str | os.PathLike) -> RoadheaderConfig:
+    """Read a :class:`RoadheaderConfig` from a TOML file."""
+    return RoadheaderConfig.from_toml(path)

@@ -1,0 +1,53 @@
+"""Built-in configurations.
+
+``EBZ200`` is the machine of the founding paper (Liu et al. 2021): link
+lengths, head and operating point from its Sec. 6, dynamics from its Table 1,
+written here in the paper's units and converted to SI on construction.
+Numbers the paper does not give are marked *assumed*.
+"""
+
+from __future__ import annotations
+
+from .config import BoomDynamics, HeadGeometry, Machine, Operation, RoadheaderConfig
+
+__all__ = ["EBZ200", "PRESETS", "get_preset"]
+
+EBZ200 = RoadheaderConfig(
+    name="EBZ200",
+    # paper Sec. 6
+    machine=Machine.from_dict({
+        "a0_mm": 0.0, "a1_mm": 3000.0, "a2_mm": 700.0, "a3_mm": 2470.0, "a4_mm": 1775.0,
+        "b1_mm": 1000.0, "b2_mm": 519.0, "b3_mm": 87.0,
+    }),
+    # paper Sec. 6; back_radius (C3) is assumed: the paper does not give it
+    head=HeadGeometry.from_dict({
+        "crown_radius_mm": 416.0, "crown_half_angle_deg": 90.0, "cone_angle_deg": 83.5,
+        "cone_length_mm": 640.0, "back_radius_mm": 0.0,
+    }),
+    # paper Table 1; c_h is printed as "100 Pa s" and read as 100 N s/m (MODEL.md sec. 5);
+    # cylinder_angle theta3 = 0 is assumed (MODEL.md sec. 9 uses it for f_n = 8.11 Hz)
+    dynamics=BoomDynamics.from_dict({
+        "head_mass_kg": 2500.0, "boom_mass_kg": 4500.0, "boom_length_m": 4.2,
+        "axial_arm_m": 0.2, "bulk_modulus_MPa": 1500.0, "piston_area_m2": 0.025446,
+        "cylinder_volume_m3": 0.0076, "cylinder_arm_m": 0.57,
+        "cylinder_damping_N_s_per_m": 100.0, "cylinder_angle_deg": 0.0,
+    }),
+    # paper Sec. 6: feed step d0 = 550 mm, lift angle 42 deg, slew 0, d = 0
+    operation=Operation.from_dict({
+        "lift_angle_deg": 42.0, "feed_step_mm": 550.0, "slew_angle_deg": 0.0,
+        "extension_mm": 0.0,
+    }),
+)
+
+#: presets by lower-case name
+PRESETS: dict[str, RoadheaderConfig] = {"ebz200": EBZ200}
+
+
+def get_preset(name: str) -> RoadheaderConfig:
+    """Look up a preset by name (case-insensitive)."""
+    from .errors import ParameterError
+
+    try:
+        return PRESETS[name.lower()]
+    except (KeyError, AttributeError):
+        raise ParameterError("preset", name, "one of " + ", ".join(PRESETS)) from None

@@ -1,0 +1,338 @@
+"""Boom swing: the small-angle vibration of the cutting part (MODEL.md sec. 5, Eq. 8).
+
+``J theta'' + c theta' + k theta = M(t)`` is integrated in C by an adaptive
+Dormand-Prince 5(4) method that replays SciPy's ``RK45`` step for step (same
+tableau, RMS error norm, initial-step rule and step controller; see
+``docs/model.md``).  The moment ``M(t)`` is a :class:`HarmonicLoad` or a
+:class:`SampledLoad`; both are evaluated in C inside the right-hand side.
+"""
+
+from __future__ import annotations
+
+import math
+import numbers
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from . import _core
+from .config import BoomDynamics, RoadheaderConfig
+from .errors import InputError, ParameterError, ParameterTypeError
+
+__all__ = ["HarmonicLoad", "SampledLoad", "SwingResult", "simulate_swing"]
+
+_EPS = np.finfo(float).eps
+
+
+def _real(name: str, value: Any) -> float:
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise ParameterTypeError(f"{name} must be a real number, got {type(value).__name__} {value!r}")
+    return float(value)
+
+
+def _float_vector(name: str, value: Any, *, size: int | None = None) -> np.ndarray:
+    """A read-only float64 1-D copy of `value`, finite, optionally of a given size."""
+    try:
+        arr = np.array(value, dtype=np.float64, ndmin=1)
+    except (TypeError, ValueError):
+        raise ParameterTypeError(f"{name} must be an array of real numbers, got {value!r}") from None
+    if arr.ndim != 1:
+        raise InputError(f"{name} must be 1-D, got shape {arr.shape}")
+    if size is not None and arr.size != size:
+        raise InputError(f"{name} must have {size} elements, got {arr.size}")
+    if not np.all(np.isfinite(arr)):
+        raise ParameterError(name, value, "finite values")
+    arr.flags.writeable = False
+    return arr
+
+
+@dataclass(frozen=True, eq=False)
+class HarmonicLoad:
+    """Moment ``M(t) = constant + sum_k amplitude_k sin(2 pi frequency_k t + phase_k)`` (N m).
+
+    Parameters
+    ----------
+    constant : float
+        Mean moment, N m.  A constant alone is a step load applied at ``t_span[0]``.
+    amplitudes : array_like
+        Amplitude of each harmonic, N m.
+    frequencies : array_like
+        Frequency of each harmonic, Hz (>= 0).
+    phases : array_like, optional
+        Phase of each harmonic, rad; zeros by default.
+    """
+
+    constant: float = 0.0
+    amplitudes: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    frequencies: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    phases: np.ndarray | None = None
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "constant", _real("HarmonicLoad.constant", self.constant))
+        if not math.isfinite(self.constant):
+            raise ParameterError("HarmonicLoad.constant", self.constant, "finite N m")
+        amp = _float_vector("HarmonicLoad.amplitudes", self.amplitudes)
+        freq = _float_vector("HarmonicLoad.frequencies", self.frequencies, size=amp.size)
+        if np.any(freq < 0):
+            raise ParameterError("HarmonicLoad.frequencies", self.frequencies, "[0, inf) Hz")
+        phases = np.zeros(amp.size) if self.phases is None else self.phases
+        phase = _float_vector("HarmonicLoad.phases", phases, size=amp.size)
+        object.__setattr__(self, "amplitudes", amp)
+        object.__setattr__(self, "frequencies", freq)
+        object.__setattr__(self, "phases", phase)
+
+    def _core_kwargs(self) -> dict[str, Any]:
+        return {"constant": self.constant, "amplitude": self.amplitudes,
+                "omega": 2.0 * np.pi * self.frequencies, "phase": self.phases}
+
+    def _check_span(self, t0: float, t1: float) -> None:
+        """Defined for all t."""
+
+    def moment(self, t: Any) -> np.ndarray:
+        """M(t) in N m at times `t` (s), evaluated by the same C code as the solver."""
+        t = np.asarray(t, dtype=np.float64)
+        return _core.load_moment(t.ravel(), **self._core_kwargs()).reshape(t.shape)
+
+    def __repr__(self) -> str:
+        terms = ", ".join(f"{a:.4g} N m @ {f:.4g} Hz" for a, f in zip(self.amplitudes, self.frequencies))
+        return f"HarmonicLoad(constant={self.constant:.4g} N m, harmonics=[{terms}])"
+
+
+@dataclass(frozen=True, eq=False)
+class SampledLoad:
+    """Moment given at sample times and interpolated linearly in C (N m).
+
+    Parameters
+    ----------
+    t : array_like
+        Sample times, s, strictly increasing, at least two.  They must cover the
+        whole simulated interval: there is no extrapolation.
+    moments : array_like
+        Moment at each sample time, N m.
+    """
+
+    t: np.ndarray
+    moments: np.ndarray
+
+    def __post_init__(self) -> None:
+        t = _float_vector("SampledLoad.t", self.t)
+        m = _float_vector("SampledLoad.moments", self.moments, size=t.size)
+        if t.size < 2:
+            raise ParameterError("len(SampledLoad.t)", t.size, ">= 2 samples")
+        if np.any(np.diff(t) <= 0):
+            raise ParameterError("SampledLoad.t", "not strictly increasing", "strictly increasing times")
+        object.__setattr__(self, "t", t)
+        object.__setattr__(self, "moments", m)
+
+    def _core_kwargs(self) -> dict[str, Any]:
+        return {"sample_t": self.t, "sample_m": self.moments}
+
+    def _check_span(self, t0: float, t1: float) -> None:
+        if t0 < self.t[0] or t1 > self.t[-1]:
+            raise ParameterError("t_span", (t0, t1),
+                                 f"within the load's samples [{self.t[0]:g}, {self.t[-1]:g}] s")
+
+    def moment(self, t: Any) -> np.ndarray:
+        """M(t) in N m at times `t` (s) within the sample range."""
+        t = np.asarray(t, dtype=np.float64)
+        return _core.load_moment(t.ravel(), **self._core_kwargs()).reshape(t.shape)
+
+    def __repr__(self) -> str:
+        return (f"SampledLoad({self.t.size} samples over [{self.t[0]:g}, {self.t[-1]:g}] s, "
+                f"M in [{self.moments.min():.4g}, {self.moments.max():.4g}] N m)")
+
+
+_LOADS = (HarmonicLoad, SampledLoad)
+
+
+@dataclass(frozen=True, eq=False)
+class SwingResult:
+    """Solution of the swing equation.
+
+    Attributes
+    ----------
+    t : ndarray
+        Output times, s (``t_eval``, or every accepted step with the start).
+    theta, theta_dot : ndarray
+        Swing angle (rad) and its rate (rad/s) at `t`, added to the commanded lift angle.
+    moment : ndarray
+        Load moment M(t) at `t`, N m.
+    nfev, naccept, nreject : int
+        Right-hand-side evaluations, accepted and rejected steps.
+    dynamics : BoomDynamics
+        The dynamics that were integrated.
+    load : HarmonicLoad or SampledLoad
+        The load.
+    rtol, atol
+        Tolerances used.
+    """
+
+    t: np.ndarray
+    theta: np.ndarray
+    theta_dot: np.ndarray
+    moment: np.ndarray
+    nfev: int
+    naccept: int
+    nreject: int
+    dynamics: BoomDynamics
+    load: Any
+    rtol: float
+    atol: Any
+
+    @property
+    def theta_deg(self) -> np.ndarray:
+        """Swing angle in degrees."""
+        return np.degrees(self.theta)
+
+    @property
+    def max_swing_deg(self) -> float:
+        """Largest positive swing (deg) at the output times."""
+        return float(self.theta_deg.max())
+
+    @property
+    def min_swing_deg(self) -> float:
+        """Most negative swing (deg) at the output times."""
+        return float(self.theta_deg.min())
+
+    def __repr__(self) -> str:
+        return (f"SwingResult({self.t.size} points over [{self.t[0]:g}, {self.t[-1]:g}] s, "
+                f"swing {self.min_swing_deg:+.4g} .. {self.max_swing_deg:+.4g} deg, "
+                f"{self.naccept} steps ({self.nreject} rejected), {self.nfev} evaluations)")
+
+    def plot(self, axes=None, title: str | None = None):
+        """Plot swing angle (deg) and load moment (kN m) against time.
+
+        Parameters
+        ----------
+        axes : sequence of two matplotlib Axes, optional
+            Where to draw; a new figure with two stacked axes by default.
+        title : str, optional
+            Figure title.
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+        """
+        from ._plotting import pyplot
+
+        plt = pyplot()
+        if axes is None:
+            fig, axes = plt.subplots(2, 1, sharex=True, figsize=(8, 5.5), constrained_layout=True)
+        else:
+            fig = axes[0].figure
+        ax_theta, ax_m = axes
+        ax_theta.plot(self.t, self.theta_deg, lw=0.9, color="C0")
+        ax_theta.axhline(0.0, color="0.6", lw=0.6)
+        ax_theta.set_ylabel("swing angle theta (deg)")
+        ax_theta.grid(alpha=0.3)
+        ax_m.plot(self.t, self.moment / 1e3, lw=0.9, color="C1")
+        ax_m.set_ylabel("load moment M (kN m)")
+        ax_m.set_xlabel("time t (s)")
+        ax_m.grid(alpha=0.3)
+        modal = self.dynamics.modal_summary()
+        ax_theta.set_title(title or f"Boom swing ({modal})", fontsize=9)
+        return fig
+
+
+def _check_tolerances(rtol: Any, atol: Any) -> tuple[float, Any]:
+    rtol = _real("rtol", rtol)
+    if not (100 * _EPS <= rtol < 1.0):
+        raise ParameterError("rtol", rtol, f"[{100 * _EPS:.3g}, 1)")
+    if np.ndim(atol) == 0:
+        atol_v = _real("atol", atol)
+        if not (math.isfinite(atol_v) and atol_v >= 0.0):
+            raise ParameterError("atol", atol, "[0, inf), finite")
+        return rtol, atol_v
+    atol_v = _float_vector("atol", atol, size=2)
+    if np.any(atol_v < 0):
+        raise ParameterError("atol", atol, "[0, inf) per component")
+    return rtol, atol_v
+
+
+def simulate_swing(config: RoadheaderConfig | BoomDynamics, t_span: Any, load: Any, *,
+                   t_eval: Any = None, y0: Any = (0.0, 0.0), rtol: float = 1e-3,
+                   atol: Any = 1e-6, max_step: float = math.inf, first_step: float | None = None,
+                   max_steps: int = 1_000_000) -> SwingResult:
+    """Integrate the boom swing ``J theta'' + c theta' + k theta = M(t)`` (Eq. 8).
+
+    Parameters
+    ----------
+    config : RoadheaderConfig or BoomDynamics
+        Supplies J, k and c (see :class:`~roadform.config.BoomDynamics`).
+    t_span : (float, float)
+        Start and end time, s; the end must be later than the start.
+    load : HarmonicLoad or SampledLoad
+        External moment about the lift pivot, N m.
+    t_eval : array_like, optional
+        Strictly increasing output times within `t_span`, s; the dense-output
+        interpolant gives the state there.  Default: every accepted step.
+    y0 : (float, float)
+        Initial swing angle (rad) and rate (rad/s).  Default at rest.
+    rtol, atol : float
+        Relative and absolute tolerances, as in ode45 and solve_ivp (defaults
+        1e-3 and 1e-6).  `atol` may be a pair (rad, rad/s).
+    max_step : float
+        Largest step, s (default no limit).
+    first_step : float, optional
+        First step, s; chosen automatically by default (SciPy's rule).
+    max_steps : int
+        Limit on attempted steps; :class:`~roadform.errors.StepLimitError` beyond it.
+
+    Returns
+    -------
+    SwingResult
+
+    Raises
+    ------
+    roadform.errors.ParameterError
+        A value outside its allowed range (message names it and the range).
+    roadform.errors.IntegrationError
+        The integration failed (step size underflow, step limit, non-finite state);
+        ``.t`` is the time reached.
+    """
+    if isinstance(config, RoadheaderConfig):
+        dynamics = config.dynamics
+    elif isinstance(config, BoomDynamics):
+        dynamics = config
+    else:
+        raise ParameterTypeError(
+            f"config must be a RoadheaderConfig or BoomDynamics, got {type(config).__name__}")
+    if not isinstance(load, _LOADS):
+        raise ParameterTypeError(
+            f"load must be a HarmonicLoad or SampledLoad, got {type(load).__name__}")
+
+    span = _float_vector("t_span", t_span, size=2)
+    t0, t1 = float(span[0]), float(span[1])
+    if not t1 > t0:
+        raise ParameterError("t_span", (t0, t1), "t_span[1] > t_span[0] (forward integration)")
+    load._check_span(t0, t1)
+    y0_v = _float_vector("y0", y0, size=2)
+    rtol, atol = _check_tolerances(rtol, atol)
+    max_step = _real("max_step", max_step)
+    if not max_step > 0.0:
+        raise ParameterError("max_step", max_step, "(0, inf] s")
+    if first_step is None:
+        first = 0.0
+    else:
+        first = _real("first_step", first_step)
+        if not 0.0 < first <= t1 - t0:
+            raise ParameterError("first_step", first_step, f"(0, {t1 - t0:g}] s (the interval)")
+    if isinstance(max_steps, bool) or not isinstance(max_steps, numbers.Integral):
+        raise ParameterTypeError(f"max_steps must be an int, got {max_steps!r}")
+    if not 1 <= max_steps <= 2**62:
+        raise ParameterError("max_steps", max_steps, "[1, 2**62]")
+    if t_eval is not None:
+        t_eval = _float_vector("t_eval", t_eval)
+        if t_eval.size and (t_eval[0] < t0 or t_eval[-1] > t1):
+            raise ParameterError("t_eval", "values outside t_span", f"within [{t0:g}, {t1:g}] s")
+        if np.any(np.diff(t_eval) <= 0):
+            raise ParameterError("t_eval", "not strictly increasing", "strictly increasing times")
+
+    t, y, nfev, naccept, nreject = _core.solve_swing(
+        dynamics.inertia, dynamics.rotational_damping, dynamics.rotational_stiffness, y0_v, t0, t1,
+        t_eval=t_eval, rtol=rtol, atol=atol, max_step=max_step, first_step=first,
+        max_steps=int(max_steps), **load._core_kwargs())
+    return SwingResult(t=t, theta=y[:, 0], theta_dot=y[:, 1], moment=load.moment(t), nfev=nfev,
+                       naccept=naccept, nreject=nreject, dynamics=dynamics, load=load, rtol=rtol,
+                       atol=atol)

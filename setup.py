@@ -1,0 +1,30 @@
+"""Build of the C extension roadform._core (metadata lives in pyproject.toml)."""
+
+import sys
+
+import numpy as np
+from setuptools import Extension, setup
+
+CORE_SOURCES = [
+    "csrc/rf_status.c",
+    "csrc/rf_dopri5.c",
+    "csrc/rf_swing.c",
+]
+
+if sys.platform == "win32":
+    extra_compile_args = ["/O2"]
+else:
+    # C99 for restrict/isfinite; warnings on, and kept clean (tests/test_c_core.py
+    # compiles every source with -Werror).
+    extra_compile_args = ["-std=c99", "-O2", "-Wall", "-Wextra"]
+
+core = Extension(
+    "roadform._core",
+    sources=["csrc/roadform_module.c", *CORE_SOURCES],
+    include_dirs=[np.get_include(), "csrc"],
+    define_macros=[("NPY_TARGET_VERSION", "NPY_1_25_API_VERSION")],
+    extra_compile_args=extra_compile_args,
+    libraries=[] if sys.platform == "win32" else ["m"],
+)
+
+setup(ext_modules=[core])
