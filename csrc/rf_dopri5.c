@@ -39,7 +39,7 @@ const double rf_dopri5_A[N_K][RF_DOPRI5_STAGES] = {
 const double rf_dopri5_B[RF_DOPRI5_STAGES] = {
     35.0 / 384.0, 0.0, 500.0 / 1113.0, 125.0 / 192.0, -2187.0 / 6784.0, 11.0 / 84.0};
 
-/* b5 - b4 over all seven stages */
+/* b4 - b5 over all seven stages (SciPy's sign; the norm ignores it) */
 const double rf_dopri5_E[N_K] = {
     -71.0 / 57600.0, 0.0, 71.0 / 16695.0, -71.0 / 1920.0,
     17253.0 / 339200.0, -22.0 / 525.0, 1.0 / 40.0};
@@ -64,12 +64,14 @@ struct rf_dopri5 {
     double h_abs;  /* proposed size of the next step */
     double h_last; /* size of the last accepted step */
     int fsal_pending; /* K[6] holds f(t, y) that the next step needs in K[0] */
+    int q_valid;      /* Q holds K^T P of the last accepted step */
     double rtol, max_step;
     long max_steps;
     rf_dopri5_stats stats;
     double *block; /* one allocation, carved up into the arrays below */
     double *y, *y_old, *y_new, *y_stage, *atol; /* n each */
     double *K;                                  /* N_K * n, stage j at K + j*n */
+    double *Q;                                  /* 4 * n, interpolant coefficients */
 };
 
 rf_dopri5_options rf_dopri5_default_options(void)
@@ -174,11 +176,11 @@ int rf_dopri5_new(rf_dopri5 **out, size_t n, rf_rhs_fn rhs, void *ctx, double t0
     if (n == 0 || !rhs || !isfinite(t0) || !isfinite(t_bound) || !(t_bound > t0) ||
         !all_finite(n, y0) || !options_valid(n, opts, t0, t_bound))
         return RF_ERR_BAD_INPUT;
-    if (n > ((size_t)-1) / sizeof(double) / (5 + N_K))
+    if (n > ((size_t)-1) / sizeof(double) / (9 + N_K))
         return RF_ERR_NOMEM;
 
     rf_dopri5 *s = calloc(1, sizeof *s);
-    double *block = malloc(sizeof(double) * n * (5 + N_K));
+    double *block = malloc(sizeof(double) * n * (9 + N_K));
     if (!s || !block) {
         free(s);
         free(block);
@@ -199,6 +201,7 @@ int rf_dopri5_new(rf_dopri5 **out, size_t n, rf_rhs_fn rhs, void *ctx, double t0
     s->y_stage = block + 3 * n;
     s->atol = block + 4 * n;
     s->K = block + 5 * n;
+    s->Q = block + (5 + N_K) * n;
     memcpy(s->y, y0, sizeof(double) * n);
     memcpy(s->y_old, y0, sizeof(double) * n);
     for (size_t i = 0; i < n; i++)
@@ -231,36 +234,56 @@ void rf_dopri5_free(rf_dopri5 *s)
 }
 
 /* One trial step of size h from (t, y) with K[0] = f(t, y): fills K[1..6]
- * and y_new (scipy's rk_step). */
+ * and y_new (scipy's rk_step).  The stage sums are unrolled (the tableau is
+ * fixed) but keep SciPy's order: y + (sum_j K_j a_j) * h, y_new = y + h * (sum_j K_j b_j). */
 static int rk_trial(rf_dopri5 *s, double h)
 {
     const size_t n = s->n;
-    double *K = s->K;
-    for (int st = 1; st < N_K; st++) {
-        const double *a = rf_dopri5_A[st];
-        double *y_arg = (st < RF_DOPRI5_STAGES) ? s->y_stage : s->y_new;
-        for (size_t i = 0; i < n; i++) {
-            double acc = 0.0;
-            for (int j = 0; j < st; j++)
-                acc += K[j * n + i] * a[j];
-            /* scipy: y + dy with dy = (K.T @ a) * h, but y_new = y + h * (K.T @ B) */
-            y_arg[i] = (st < RF_DOPRI5_STAGES) ? s->y[i] + acc * h : s->y[i] + h * acc;
-        }
-        int status = call_rhs(s, s->t + rf_dopri5_C[st] * h, y_arg, K + st * n);
-        if (status != RF_OK)
-            return status;
-    }
-    return RF_OK;
+    const double t = s->t, *restrict y = s->y;
+    double *restrict ys = s->y_stage, *restrict yn = s->y_new;
+    double *k0 = s->K, *k1 = k0 + n, *k2 = k1 + n, *k3 = k2 + n, *k4 = k3 + n, *k5 = k4 + n,
+           *k6 = k5 + n;
+    const double(*A)[RF_DOPRI5_STAGES] = rf_dopri5_A;
+    const double *C = rf_dopri5_C;
+    int st;
+
+    for (size_t i = 0; i < n; i++)
+        ys[i] = y[i] + (k0[i] * A[1][0]) * h;
+    if ((st = call_rhs(s, t + C[1] * h, ys, k1)) != RF_OK)
+        return st;
+    for (size_t i = 0; i < n; i++)
+        ys[i] = y[i] + (k0[i] * A[2][0] + k1[i] * A[2][1]) * h;
+    if ((st = call_rhs(s, t + C[2] * h, ys, k2)) != RF_OK)
+        return st;
+    for (size_t i = 0; i < n; i++)
+        ys[i] = y[i] + (k0[i] * A[3][0] + k1[i] * A[3][1] + k2[i] * A[3][2]) * h;
+    if ((st = call_rhs(s, t + C[3] * h, ys, k3)) != RF_OK)
+        return st;
+    for (size_t i = 0; i < n; i++)
+        ys[i] = y[i] + (k0[i] * A[4][0] + k1[i] * A[4][1] + k2[i] * A[4][2] + k3[i] * A[4][3]) * h;
+    if ((st = call_rhs(s, t + C[4] * h, ys, k4)) != RF_OK)
+        return st;
+    for (size_t i = 0; i < n; i++)
+        ys[i] = y[i] + (k0[i] * A[5][0] + k1[i] * A[5][1] + k2[i] * A[5][2] + k3[i] * A[5][3] +
+                        k4[i] * A[5][4]) * h;
+    if ((st = call_rhs(s, t + C[5] * h, ys, k5)) != RF_OK)
+        return st;
+    for (size_t i = 0; i < n; i++)
+        yn[i] = y[i] + h * (k0[i] * A[6][0] + k1[i] * A[6][1] + k2[i] * A[6][2] +
+                            k3[i] * A[6][3] + k4[i] * A[6][4] + k5[i] * A[6][5]);
+    return call_rhs(s, t + h, yn, k6); /* FSAL stage; C[6] = 1 */
 }
 
 static double error_norm(const rf_dopri5 *s, double h)
 {
     const size_t n = s->n;
+    const double *k0 = s->K, *k1 = k0 + n, *k2 = k1 + n, *k3 = k2 + n, *k4 = k3 + n,
+                 *k5 = k4 + n, *k6 = k5 + n;
+    const double *E = rf_dopri5_E;
     double sum = 0.0;
     for (size_t i = 0; i < n; i++) {
-        double e = 0.0;
-        for (int j = 0; j < N_K; j++)
-            e += s->K[j * n + i] * rf_dopri5_E[j];
+        double e = k0[i] * E[0] + k1[i] * E[1] + k2[i] * E[2] + k3[i] * E[3] + k4[i] * E[4] +
+                   k5[i] * E[5] + k6[i] * E[6];
         double scale = s->atol[i] + fmax(fabs(s->y[i]), fabs(s->y_new[i])) * s->rtol;
         double q = e * h / scale;
         sum += q * q;
@@ -328,6 +351,7 @@ int rf_dopri5_step(rf_dopri5 *s)
     s->stats.t = t_new;
     s->h_abs = h_abs;
     s->fsal_pending = 1;
+    s->q_valid = 0;
     /* rotate buffers: y_old <- y, y <- y_new */
     double *tmp = s->y_old;
     s->y_old = s->y;
@@ -343,7 +367,25 @@ const double *rf_dopri5_y(const rf_dopri5 *s) { return s->y; }
 const rf_dopri5_stats *rf_dopri5_get_stats(const rf_dopri5 *s) { return &s->stats; }
 double rf_dopri5_h_next(const rf_dopri5 *s) { return s->h_abs; }
 
-void rf_dopri5_dense(const rf_dopri5 *s, double t, double *restrict out)
+/* Q[k][i] = sum_j K[j][i] P[j][k] (scipy's K.T @ P).  P's column 0 is e_0 and
+ * its row 1 is zero, so Q[0] = K[0] and stage 1 never enters. */
+static void compute_q(rf_dopri5 *s)
+{
+    const size_t n = s->n;
+    const double *K = s->K;
+    for (size_t i = 0; i < n; i++)
+        s->Q[i] = K[i];
+    for (int k = 1; k < 4; k++) {
+        const double p0 = rf_dopri5_P[0][k], p2 = rf_dopri5_P[2][k], p3 = rf_dopri5_P[3][k],
+                     p4 = rf_dopri5_P[4][k], p5 = rf_dopri5_P[5][k], p6 = rf_dopri5_P[6][k];
+        for (size_t i = 0; i < n; i++)
+            s->Q[k * n + i] = K[i] * p0 + K[2 * n + i] * p2 + K[3 * n + i] * p3 +
+                              K[4 * n + i] * p4 + K[5 * n + i] * p5 + K[6 * n + i] * p6;
+    }
+    s->q_valid = 1;
+}
+
+void rf_dopri5_dense(rf_dopri5 *s, double t, double *restrict out)
 {
     const size_t n = s->n;
     const double h = s->h_last;
@@ -351,17 +393,13 @@ void rf_dopri5_dense(const rf_dopri5 *s, double t, double *restrict out)
         memcpy(out, s->y, sizeof(double) * n);
         return;
     }
+    if (!s->q_valid)
+        compute_q(s);
     const double x = (t - s->t_old) / h;
-    const double p[4] = {x, x * x, x * x * x, x * x * x * x};
-    for (size_t i = 0; i < n; i++) {
-        double acc = 0.0;
-        for (int j = 0; j < N_K; j++) {
-            const double *Pj = rf_dopri5_P[j];
-            double q = Pj[0] * p[0] + Pj[1] * p[1] + Pj[2] * p[2] + Pj[3] * p[3];
-            acc += s->K[j * n + i] * q;
-        }
-        out[i] = s->y_old[i] + h * acc;
-    }
+    const double p1 = x, p2 = x * x, p3 = p2 * x, p4 = p3 * x;
+    const double *Q = s->Q;
+    for (size_t i = 0; i < n; i++)
+        out[i] = s->y_old[i] + h * (Q[i] * p1 + Q[n + i] * p2 + Q[2 * n + i] * p3 + Q[3 * n + i] * p4);
 }
 
 /* ---- trajectory and driver ---- */

@@ -4,7 +4,7 @@
  * The method of MATLAB's ode45 and of SciPy's solve_ivp(method="RK45"),
  * written to replay SciPy step for step:
  *   - the Dormand-Prince tableau with FSAL (6 new evaluations per step),
- *   - error estimate E = b5 - b4, RMS norm of err_i / (atol_i + rtol*max(|y_i|, |ynew_i|)),
+ *   - error estimate E = b4 - b5, RMS norm of err_i / (atol_i + rtol*max(|y_i|, |ynew_i|)),
  *   - initial step by Hairer, Norsett & Wanner, Sec. II.4 (SciPy's rule),
  *   - SciPy's step controller: h *= clamp(0.9 * err^(-1/5), 0.2, 10), no
  *     growth right after a rejection, minimum step 10 ulp of t,
@@ -74,8 +74,9 @@ const rf_dopri5_stats *rf_dopri5_get_stats(const rf_dopri5 *s);
 /* Step size proposed for the next step. */
 double rf_dopri5_h_next(const rf_dopri5 *s);
 
-/* Dense output of the last accepted step at t in [t_old, t] into out (n). */
-void rf_dopri5_dense(const rf_dopri5 *s, double t, double *restrict out);
+/* Dense output of the last accepted step at t in [t_old, t] into out (n).
+ * The first call after a step computes the interpolant's coefficients. */
+void rf_dopri5_dense(rf_dopri5 *s, double t, double *restrict out);
 
 /* ---- Driver: integrate from t0 to t1 ---- */
 

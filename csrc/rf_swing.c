@@ -102,9 +102,20 @@ int rf_swing_rhs(double t, const double *restrict y, double *restrict dydt, void
 {
     rf_swing_model *model = ctx;
     double moment;
-    int status = rf_load_moment(&model->load, t, &moment);
-    if (status != RF_OK)
-        return status;
+    if (t == model->memo_t) {
+        moment = model->memo_m;
+    } else if (model->load.kind == RF_LOAD_HARMONIC) { /* hot path: no dispatch */
+        const rf_load *L = &model->load;
+        moment = L->constant;
+        for (size_t k = 0; k < L->n_harmonics; k++)
+            moment += L->amplitude[k] * sin(L->omega[k] * t + L->phase[k]);
+    } else {
+        int status = rf_load_moment(&model->load, t, &moment);
+        if (status != RF_OK)
+            return status;
+    }
+    model->memo_t = t;
+    model->memo_m = moment;
     dydt[0] = y[1];
     dydt[1] = (moment - model->damping * y[1] - model->stiffness * y[0]) / model->inertia;
     return RF_OK;
@@ -122,6 +133,7 @@ int rf_swing_solve(rf_swing_model *model, const double y0[2], double t0, double 
         return RF_ERR_BAD_INPUT;
     }
     model->load.cursor = 0;
+    model->memo_t = NAN;
     return rf_dopri5_solve(2, rf_swing_rhs, model, t0, y0, t1, opts, t_eval, n_eval, y_eval,
                            traj, stats);
 }

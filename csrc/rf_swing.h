@@ -51,6 +51,8 @@ typedef struct {
     double damping;   /* c, N m s/rad, >= 0 */
     double stiffness; /* k, N m/rad, >= 0 */
     rf_load load;
+    /* last moment evaluated: each Dormand-Prince step asks twice for t + h */
+    double memo_t, memo_m;
 } rf_swing_model;
 
 /* rf_rhs_fn for the swing model; ctx is an rf_swing_model*. */

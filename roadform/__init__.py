@@ -11,6 +11,14 @@ simulate_swing
     Boom swing ODE (Eq. 8) by Dormand-Prince 5(4) in C.
 """
 
+try:
+    from . import _core  # noqa: F401  (the C extension)
+except ImportError as exc:  # pragma: no cover - depends on how roadform was installed
+    raise ImportError(
+        "roadform's C extension roadform._core is not built or not importable "
+        f"({exc}). Install with `pip install .` (or `pip install -e .` for development); "
+        "running from a source checkout without building imports the sources alone.") from exc
+
 from . import errors, presets
 from .config import (BoomDynamics, HeadGeometry, Machine, ModalSummary, Operation,
                      RoadheaderConfig, load_config)

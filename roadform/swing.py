@@ -12,6 +12,7 @@ from __future__ import annotations
 import math
 import numbers
 from dataclasses import dataclass, field
+from functools import cached_property
 from typing import Any
 
 import numpy as np
@@ -157,7 +158,7 @@ class SwingResult:
     theta, theta_dot : ndarray
         Swing angle (rad) and its rate (rad/s) at `t`, added to the commanded lift angle.
     moment : ndarray
-        Load moment M(t) at `t`, N m.
+        Load moment M(t) at `t`, N m (computed on first access).
     nfev, naccept, nreject : int
         Right-hand-side evaluations, accepted and rejected steps.
     dynamics : BoomDynamics
@@ -171,7 +172,6 @@ class SwingResult:
     t: np.ndarray
     theta: np.ndarray
     theta_dot: np.ndarray
-    moment: np.ndarray
     nfev: int
     naccept: int
     nreject: int
@@ -179,6 +179,11 @@ class SwingResult:
     load: Any
     rtol: float
     atol: Any
+
+    @cached_property
+    def moment(self) -> np.ndarray:
+        """Load moment M(t) at the output times, N m."""
+        return self.load.moment(self.t)
 
     @property
     def theta_deg(self) -> np.ndarray:
@@ -333,6 +338,6 @@ def simulate_swing(config: RoadheaderConfig | BoomDynamics, t_span: Any, load: A
         dynamics.inertia, dynamics.rotational_damping, dynamics.rotational_stiffness, y0_v, t0, t1,
         t_eval=t_eval, rtol=rtol, atol=atol, max_step=max_step, first_step=first,
         max_steps=int(max_steps), **load._core_kwargs())
-    return SwingResult(t=t, theta=y[:, 0], theta_dot=y[:, 1], moment=load.moment(t), nfev=nfev,
+    return SwingResult(t=t, theta=y[:, 0], theta_dot=y[:, 1], nfev=nfev,
                        naccept=naccept, nreject=nreject, dynamics=dynamics, load=load, rtol=rtol,
                        atol=atol)

@@ -1,0 +1,51 @@
+"""The C core builds warning-free on its own (no Python.h) and its C unit tests pass."""
+
+import re
+import shutil
+import subprocess
+import sysconfig
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+CSRC = ROOT / "csrc"
+CC = shutil.which("cc") or shutil.which("gcc")
+WARN = ["-std=c99", "-Wall", "-Wextra", "-pedantic", "-Werror"]
+
+pytestmark = pytest.mark.skipif(CC is None, reason="no C compiler on PATH")
+
+
+def core_sources():
+    return sorted(p for p in CSRC.glob("rf_*.c"))
+
+
+INCLUDES_PYTHON = re.compile(r'^\s*#\s*include\s*[<"](Python\.h|numpy/)', re.M)
+
+
+def test_core_does_not_include_python_h():
+    for path in [*core_sources(), *CSRC.glob("rf_*.h")]:
+        assert not INCLUDES_PYTHON.search(path.read_text()), path.name
+    assert INCLUDES_PYTHON.search((CSRC / "roadform_module.c").read_text())
+
+
+def test_c_unit_tests(tmp_path):
+    tests = sorted((CSRC / "tests").glob("test_*.c"))
+    assert tests
+    for test in tests:
+        exe = tmp_path / test.stem
+        subprocess.run([CC, *WARN, "-O2", "-o", str(exe), str(test), *map(str, core_sources()), "-lm"],
+                       check=True, capture_output=True, text=True)
+        proc = subprocess.run([str(exe)], capture_output=True, text=True, timeout=120)
+        assert proc.returncode == 0, proc.stdout + proc.stderr
+        last = proc.stdout.strip().splitlines()[-1]
+        passed, failed = (int(w) for w in last.replace(",", "").split()[::2])
+        assert failed == 0 and passed > 0, last
+
+
+def test_binding_compiles_without_warnings():
+    include = [f"-I{sysconfig.get_paths()['include']}", f"-I{np.get_include()}", f"-I{CSRC}"]
+    proc = subprocess.run([CC, *WARN[:3], "-Werror", "-fsyntax-only", "-DNPY_TARGET_VERSION=NPY_1_25_API_VERSION",
+                           *include, str(CSRC / "roadform_module.c")], capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr

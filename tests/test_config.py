@@ -1,0 +1,165 @@
+"""Configuration: the EBZ200 preset against the paper, derived values, validation, TOML/dict round trips."""
+
+import dataclasses
+import math
+import tomllib
+
+import numpy as np
+import pytest
+
+import roadform as rf
+from roadform.errors import ParameterError, ParameterTypeError
+from roadform.presets import EBZ200, get_preset
+
+
+def test_table1_inertia_and_hydraulic_stiffness():
+    d = EBZ200.dynamics
+    # Table 1 prints J = 63945 kg m^2 and k_h = "511.18 MPa/m" (= 5.1118e8 N/m)
+    assert d.inertia == pytest.approx(63945.0, rel=1e-12)
+    assert d.hydraulic_stiffness == pytest.approx(5.1118e8, rel=1e-5)
+    # by hand: J = (4*2500 + 4500) * 4.2^2 / 4, k_h = 4 * 1.5e9 * 0.025446^2 / 0.0076
+    assert d.inertia == pytest.approx(14500 * 17.64 / 4, rel=1e-14)
+    assert d.hydraulic_stiffness == pytest.approx(4 * 1.5e9 * 0.025446**2 / 0.0076, rel=1e-14)
+
+
+def test_model_md_section9_derived_values():
+    d = EBZ200.dynamics
+    assert round(d.stroke, 4) == 0.2987
+    assert round(d.natural_frequency, 2) == 8.11
+    # MODEL.md's table prints 4.99e-6 (and its text 5e-6); the value is 4.9849e-6,
+    # which is 4.98e-6 to three figures: the table rounds 4.985 up.
+    assert d.damping_ratio == pytest.approx(4.985e-6, abs=0.0005e-6)
+    assert d.damping_ratio == pytest.approx(4.99e-6, rel=2e-3)
+    k_rot = 0.57**2 * d.hydraulic_stiffness
+    assert d.rotational_stiffness == pytest.approx(k_rot, rel=1e-14)
+    assert d.rotational_damping == pytest.approx(0.57**2 * 100.0, rel=1e-14)
+    assert d.static_compliance == pytest.approx(1.0 / k_rot, rel=1e-14)
+    m = d.modal_summary()
+    assert m.natural_frequency == d.natural_frequency and m.damping_ratio == d.damping_ratio
+    assert "Hz" in str(m)
+
+
+def test_cylinder_angle_scales_stiffness_and_damping():
+    d = EBZ200.dynamics
+    tilted = dataclasses.replace(d, cylinder_angle=math.radians(30))
+    assert tilted.rotational_stiffness == pytest.approx(d.rotational_stiffness * math.cos(math.radians(30)))
+    assert tilted.natural_frequency < d.natural_frequency
+
+
+def test_preset_geometry_in_si():
+    m, h, op = EBZ200.machine, EBZ200.head, EBZ200.operation
+    assert (m.a1, m.a2, m.a3, m.a4) == (3.0, 0.7, 2.47, 1.775)
+    assert (m.b1, m.b2, m.b3) == (1.0, 0.519, 0.087)
+    assert h.crown_radius == 0.416 and h.cone_length == 0.64
+    assert h.crown_half_angle == pytest.approx(math.pi / 2)
+    assert math.degrees(h.cone_angle) == pytest.approx(83.5)
+    # MODEL.md sec. 2: back radius of about 489 mm
+    assert h.cone_end_radius * 1e3 == pytest.approx(416 + 640 / math.tan(math.radians(83.5)), rel=1e-12)
+    assert round(h.cone_end_radius * 1e3) == 489
+    assert op.feed_step == 0.55 and math.degrees(op.lift_angle) == pytest.approx(42.0)
+    nodes = h.nodes
+    assert nodes["Oj"] == (-0.416, 0.0)
+    assert nodes["C1"][0] == pytest.approx(-0.416) and nodes["C1"][1] == pytest.approx(0.416)
+    assert nodes["C2"][0] == pytest.approx(-1.056)
+
+
+def test_dict_round_trip_and_unit_names():
+    d = EBZ200.to_dict()
+    assert d["head"]["crown_radius_mm"] == pytest.approx(416.0)
+    assert d["operation"]["lift_angle_deg"] == pytest.approx(42.0)
+    assert d["dynamics"]["bulk_modulus_MPa"] == pytest.approx(1500.0)
+    back = rf.RoadheaderConfig.from_dict(d)
+    for section in ("machine", "head", "dynamics", "operation"):
+        a, b = getattr(EBZ200, section), getattr(back, section)
+        for f in dataclasses.fields(a):
+            assert getattr(b, f.name) == pytest.approx(getattr(a, f.name), rel=4e-16, abs=0), f.name
+
+
+def test_toml_round_trip(tmp_path):
+    path = tmp_path / "ebz200.toml"
+    text = EBZ200.to_toml(path)
+    assert path.read_text() == text
+    parsed = tomllib.loads(text)
+    assert parsed == EBZ200.to_dict()  # repr() of floats round-trips exactly
+    back = rf.load_config(path)
+    assert back.to_dict() == EBZ200.to_dict()
+    assert back.name == "EBZ200"
+
+
+def test_toml_of_random_configs_round_trips():
+    rng = np.random.default_rng(5)
+    for _ in range(20):
+        dyn = dataclasses.replace(EBZ200.dynamics, head_mass=rng.uniform(1, 1e4),
+                                  cylinder_angle=rng.uniform(-1.5, 1.5), bulk_modulus=rng.uniform(1e8, 3e9))
+        head = dataclasses.replace(EBZ200.head, crown_radius=rng.uniform(0.1, 1),
+                                   cone_angle=rng.uniform(0.1, math.pi / 2))
+        cfg = EBZ200.replace(dynamics=dyn, head=head, name="odd \"name\" \\ é")
+        back = rf.RoadheaderConfig.from_toml_text(cfg.to_toml())
+        assert back.to_dict() == cfg.to_dict()
+        assert back.dynamics.inertia == pytest.approx(dyn.inertia, rel=1e-15)
+
+
+def test_frozen():
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        EBZ200.dynamics.head_mass = 1.0
+
+
+@pytest.mark.parametrize("cls, field, value, fragment", [
+    (rf.HeadGeometry, "cone_angle", 0.0, "(0, 90] deg"),
+    (rf.HeadGeometry, "cone_angle", math.radians(95), "(0, 90] deg"),
+    (rf.HeadGeometry, "crown_half_angle", math.radians(181), "(0, 180] deg"),
+    (rf.HeadGeometry, "crown_radius", -0.1, "crown_radius_mm"),
+    (rf.HeadGeometry, "back_radius", 0.6, "the radius of C2"),
+    (rf.HeadGeometry, "cone_length", -0.5, "C2 must lie behind C1"),
+    (rf.BoomDynamics, "head_mass", 0.0, "(0, inf) kg"),
+    (rf.BoomDynamics, "cylinder_angle", math.pi / 2, "(-90, 90) deg"),
+    (rf.BoomDynamics, "bulk_modulus", math.nan, "bulk_modulus_MPa"),
+    (rf.BoomDynamics, "cylinder_damping", -1.0, "[0, inf) N_s_per_m"),
+    (rf.Operation, "feed_step", 0.0, "feed_step_mm"),
+    (rf.Machine, "a1", math.inf, "a1_mm"),
+])
+def test_out_of_range_values_are_rejected_with_name_and_range(cls, field, value, fragment):
+    base = {rf.HeadGeometry: EBZ200.head, rf.BoomDynamics: EBZ200.dynamics,
+            rf.Operation: EBZ200.operation, rf.Machine: EBZ200.machine}[cls]
+    with pytest.raises(ParameterError) as info:
+        dataclasses.replace(base, **{field: value})
+    assert fragment in str(info.value)
+    assert info.value.name.startswith(cls.__name__)
+
+
+@pytest.mark.parametrize("value", ["416", None, True, [1.0]])
+def test_non_numbers_are_type_errors(value):
+    with pytest.raises(ParameterTypeError, match="crown_radius"):
+        dataclasses.replace(EBZ200.head, crown_radius=value)
+
+
+def test_unknown_and_missing_keys():
+    d = EBZ200.to_dict()
+    d["head"]["crown_radius"] = 416  # unit suffix missing
+    with pytest.raises(ParameterError, match="crown_radius"):
+        rf.RoadheaderConfig.from_dict(d)
+    d = EBZ200.to_dict()
+    del d["head"]["cone_angle_deg"]
+    with pytest.raises(ParameterError, match="cone_angle_deg.*required"):
+        rf.RoadheaderConfig.from_dict(d)
+    d = EBZ200.to_dict()
+    del d["dynamics"]
+    with pytest.raises(ParameterError, match="dynamics"):
+        rf.RoadheaderConfig.from_dict(d)
+    with pytest.raises(ParameterError, match="valid TOML"):
+        rf.RoadheaderConfig.from_toml_text("name = ")
+
+
+def test_defaults_fill_in_optional_keys():
+    d = EBZ200.to_dict()
+    del d["head"]["back_radius_mm"], d["dynamics"]["cylinder_angle_deg"], d["operation"]["slew_angle_deg"]
+    back = rf.RoadheaderConfig.from_dict(d)
+    assert back.head.back_radius == 0.0 and back.dynamics.cylinder_angle == 0.0
+
+
+def test_repr_and_presets():
+    text = repr(EBZ200.head)
+    assert "crown_radius_mm=416" in text and "cone_angle_deg=83.5" in text
+    assert get_preset("EBZ200") is EBZ200
+    with pytest.raises(ParameterError, match="ebz200"):
+        get_preset("xyz")
