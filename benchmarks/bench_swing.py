@@ -3,7 +3,8 @@
 The same problem in one process: the EBZ200 boom under a harmonic moment,
 2 s, rtol 1e-8, atol 1e-12, output on a 2001-point grid.  SciPy gets a
 NumPy right-hand side (the usual way to write it).  Prints both times (best
-of several runs), the ratio and the largest difference of the solutions.
+of several runs), the ratio and the largest difference of the solutions,
+for the main job's load (one harmonic) and for a two-harmonic load.
 
     python benchmarks/bench_swing.py [--repeat N]
 """
@@ -17,9 +18,14 @@ import scipy
 from scipy.integrate import solve_ivp
 
 import roadform as rf
+from roadform.cli import DEMO_LOAD
 from roadform.presets import EBZ200
 
-LOAD = rf.HarmonicLoad(constant=2.0e5, amplitudes=[1.0e5, 4.0e4], frequencies=[2.3, 6.9], phases=[0.0, 0.5])
+LOADS = {
+    "one harmonic (the main job's load)": DEMO_LOAD,
+    "two harmonics": rf.HarmonicLoad(constant=2.0e5, amplitudes=[1.0e5, 4.0e4], frequencies=[2.3, 6.9],
+                                     phases=[0.0, 0.5]),
+}
 T_SPAN = (0.0, 2.0)
 RTOL, ATOL = 1e-8, 1e-12
 
@@ -33,15 +39,11 @@ def best_time(fn, repeat):
     return best, out
 
 
-def main():
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--repeat", type=int, default=5)
-    args = parser.parse_args()
-
+def compare(load, repeat):
     dyn = EBZ200.dynamics
     J, c, k = dyn.inertia, dyn.rotational_damping, dyn.rotational_stiffness
-    m0, amp = LOAD.constant, LOAD.amplitudes
-    omega, phase = 2 * np.pi * LOAD.frequencies, LOAD.phases
+    m0, amp = load.constant, load.amplitudes
+    omega, phase = 2 * np.pi * load.frequencies, load.phases
     t_eval = np.linspace(*T_SPAN, 2001)
 
     def rhs(t, y):
@@ -49,23 +51,31 @@ def main():
         return np.array([y[1], (m - c * y[1] - k * y[0]) / J])
 
     def run_roadform():
-        return rf.simulate_swing(dyn, T_SPAN, LOAD, t_eval=t_eval, rtol=RTOL, atol=ATOL)
+        return rf.simulate_swing(dyn, T_SPAN, load, t_eval=t_eval, rtol=RTOL, atol=ATOL)
 
     def run_scipy():
         return solve_ivp(rhs, T_SPAN, [0.0, 0.0], method="RK45", t_eval=t_eval, rtol=RTOL, atol=ATOL)
 
     run_roadform()  # warm up
-    t_ours, ours = best_time(run_roadform, args.repeat * 20)
-    t_scipy, ref = best_time(run_scipy, args.repeat)
+    t_ours, ours = best_time(run_roadform, repeat * 20)
+    t_scipy, ref = best_time(run_scipy, repeat)
     diff = np.max(np.abs(ours.theta - ref.y[0])) / np.max(np.abs(ref.y[0]))
-
-    print(f"swing ODE, EBZ200, harmonic load, {T_SPAN[1]:g} s, rtol {RTOL:g}, atol {ATOL:g}")
-    print(f"  python {platform.python_version()}, numpy {np.__version__}, scipy {scipy.__version__}, "
-          f"roadform {rf.__version__}")
     print(f"  roadform  : {t_ours * 1e3:9.3f} ms  ({ours.naccept} steps, {ours.nfev} evaluations)")
     print(f"  scipy RK45: {t_scipy * 1e3:9.3f} ms  ({ref.t.size} outputs, {ref.nfev} evaluations)")
     print(f"  ratio     : {t_scipy / t_ours:9.0f} x faster (target >= 300 x)")
     print(f"  max |theta_roadform - theta_scipy| / max |theta| = {diff:.2e}")
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeat", type=int, default=5)
+    args = parser.parse_args()
+    print(f"swing ODE, EBZ200, {T_SPAN[1]:g} s, rtol {RTOL:g}, atol {ATOL:g}, 2001 output times")
+    print(f"python {platform.python_version()}, numpy {np.__version__}, scipy {scipy.__version__}, "
+          f"roadform {rf.__version__}")
+    for name, load in LOADS.items():
+        print(f"\n{name}: {load!r}")
+        compare(load, args.repeat)
 
 
 if __name__ == "__main__":
