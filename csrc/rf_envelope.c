@@ -1,0 +1,488 @@
+#include "rf_envelope.h"
+
+#include <float.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#ifndef M_PI
+#define M_PI 3.14159265358979323846
+#endif
+
+/* Angular slack below which an arc end counts as lying on a vertical tangent
+ * (no split there: the part beyond would be a sliver of rounding noise). */
+#define RF_ANGLE_SLACK 1e-12
+
+/* Relative tolerance for "end point lies on its arc's circle". */
+#define RF_ON_CIRCLE 1e-9
+
+/* ---- pieces ---- */
+
+double rf_piece_z(const rf_piece *p, double y)
+{
+    if (p->kind == RF_PRIM_ARC) {
+        const double t = y - p->p[0], r = p->p[2];
+        double q = (r - t) * (r + t); /* r^2 - t^2 without cancellation near |t| = r */
+        if (q < 0.0)
+            q = 0.0;
+        return p->p[1] + p->p[3] * sqrt(q);
+    }
+    const double ya = p->p[0], za = p->p[1], yb = p->p[2], zb = p->p[3];
+    const double slope = (zb - za) / (yb - ya);
+    /* interpolate from the nearer end point, so each end is reproduced exactly */
+    return (y - ya <= yb - y) ? za + (y - ya) * slope : zb + (y - yb) * slope;
+}
+
+static int same_source(const rf_piece *a, const rf_piece *b)
+{
+    return a->cut == b->cut && a->kind == b->kind && a->prim == b->prim &&
+           a->side == b->side && a->p[0] == b->p[0] && a->p[1] == b->p[1] &&
+           a->p[2] == b->p[2] && a->p[3] == b->p[3];
+}
+
+static rf_status env_reserve(rf_envelope *e, size_t need)
+{
+    if (need <= e->cap)
+        return RF_OK;
+    size_t cap = e->cap ? e->cap : 16;
+    while (cap < need) {
+        if (cap > ((size_t)-1) / 2 / sizeof(rf_piece))
+            return RF_ERR_NOMEM;
+        cap *= 2;
+    }
+    rf_piece *p = realloc(e->piece, cap * sizeof *p);
+    if (!p)
+        return RF_ERR_NOMEM;
+    e->piece = p;
+    e->cap = cap;
+    return RF_OK;
+}
+
+/* Append src restricted to [u, v].  A continuation of the last piece (same
+ * source, touching) extends it, and so does a sliver whose width is rounding
+ * noise, so that crossings computed a few ulp off do not leave fragments. */
+static rf_status env_push(rf_envelope *e, const rf_piece *src, double u, double v)
+{
+    if (e->n > 0) {
+        rf_piece *last = &e->piece[e->n - 1];
+        const double tiny = 64.0 * DBL_EPSILON * fmax(fabs(u), fabs(v));
+        if (last->y1 == u && (same_source(last, src) || v - u <= tiny)) {
+            last->y1 = v;
+            return RF_OK;
+        }
+    }
+    rf_status st = env_reserve(e, e->n + 1);
+    if (st != RF_OK)
+        return st;
+    rf_piece *p = &e->piece[e->n++];
+    *p = *src;
+    p->y0 = u;
+    p->y1 = v;
+    return RF_OK;
+}
+
+void rf_envelope_free(rf_envelope *env)
+{
+    if (!env)
+        return;
+    free(env->piece);
+    env->piece = NULL;
+    env->n = env->cap = 0;
+}
+
+/* ---- closed-form crossings ---- */
+
+/* Y of the intersections of the circle (cy, cz, r) with the line through
+ * (ya, za), (yb, zb): foot of the perpendicular +- half chord along the line,
+ * which stays accurate for any slope. */
+static int circle_line(const double *arc, const double *seg, double *t)
+{
+    const double cy = arc[0], cz = arc[1], r = arc[2];
+    const double ya = seg[0], za = seg[1];
+    double ey = seg[2] - ya, ez = seg[3] - za;
+    const double len = hypot(ey, ez);
+    if (!(len > 0.0))
+        return 0;
+    ey /= len;
+    ez /= len;
+    const double along = (cy - ya) * ey + (cz - za) * ez;
+    const double across = fabs((cy - ya) * ez - (cz - za) * ey);
+    if (across > r)
+        return 0;
+    const double half = sqrt((r - across) * (r + across));
+    const double fy = ya + along * ey;
+    t[0] = fy - half * ey;
+    t[1] = fy + half * ey;
+    return 2;
+}
+
+/* Y of the intersections of two circles, from the radical line. */
+static int circle_circle(const double *a, const double *b, double *t)
+{
+    const double dy = b[0] - a[0], dz = b[1] - a[1];
+    const double dist = hypot(dy, dz), ra = a[2], rb = b[2];
+    if (!(dist > 0.0) || dist > ra + rb || dist < fabs(ra - rb))
+        return 0;
+    /* distance from a's centre to the radical line, written to avoid
+     * subtracting the squares of nearly equal radii */
+    const double along = 0.5 * (dist + (ra - rb) * (ra + rb) / dist);
+    double h2 = (ra - along) * (ra + along);
+    if (h2 < 0.0)
+        h2 = 0.0;
+    const double h = sqrt(h2);
+    const double by = a[0] + along * dy / dist;
+    t[0] = by - h * dz / dist;
+    t[1] = by + h * dz / dist;
+    return 2;
+}
+
+/* Candidate crossings of pieces a and b strictly inside (u, v), sorted.  A
+ * superset of the true crossings is fine: the caller decides the winner of
+ * each sub-interval and fuses equal neighbours. */
+static int crossings(const rf_piece *a, const rf_piece *b, double u, double v, double *out)
+{
+    double t[4];
+    int n = 0;
+    if (a->kind == RF_PRIM_SEGMENT && b->kind == RF_PRIM_SEGMENT) {
+        /* the difference of two lines is linear: one root by interpolation */
+        const double fu = rf_piece_z(a, u) - rf_piece_z(b, u);
+        const double fv = rf_piece_z(a, v) - rf_piece_z(b, v);
+        if ((fu < 0.0 && fv > 0.0) || (fu > 0.0 && fv < 0.0))
+            t[n++] = u + (v - u) * (fu / (fu - fv));
+    } else if (a->kind == RF_PRIM_ARC && b->kind == RF_PRIM_ARC) {
+        n = circle_circle(a->p, b->p, t);
+    } else if (a->kind == RF_PRIM_ARC) {
+        n = circle_line(a->p, b->p, t);
+    } else {
+        n = circle_line(b->p, a->p, t);
+    }
+    int m = 0;
+    for (int i = 0; i < n; i++)
+        if (t[i] > u && t[i] < v)
+            out[m++] = t[i];
+    if (m == 2 && out[1] < out[0]) {
+        const double s = out[0];
+        out[0] = out[1];
+        out[1] = s;
+    }
+    if (m == 2 && out[1] == out[0])
+        m = 1;
+    return m;
+}
+
+/* ---- merge of two envelopes ---- */
+
+static rf_status merge(const rf_piece *A, size_t na, const rf_piece *B, size_t nb,
+                       rf_envelope *out)
+{
+    out->n = 0;
+    size_t i = 0, j = 0;
+    double u = -INFINITY;
+    rf_status st = RF_OK;
+    for (;;) {
+        while (i < na && A[i].y1 <= u)
+            i++;
+        while (j < nb && B[j].y1 <= u)
+            j++;
+        if (i == na && j == nb)
+            break;
+        const int a_on = i < na && A[i].y0 <= u;
+        const int b_on = j < nb && B[j].y0 <= u;
+        if (!a_on && !b_on) {
+            /* in a gap of both: jump to the next start */
+            const double sa = i < na ? A[i].y0 : INFINITY, sb = j < nb ? B[j].y0 : INFINITY;
+            u = fmin(sa, sb);
+            continue;
+        }
+        const double ea = i < na ? (a_on ? A[i].y1 : A[i].y0) : INFINITY;
+        const double eb = j < nb ? (b_on ? B[j].y1 : B[j].y0) : INFINITY;
+        const double v = fmin(ea, eb);
+        if (a_on && b_on) {
+            double t[6];
+            t[0] = u;
+            int m = 1 + crossings(&A[i], &B[j], u, v, t + 1);
+            t[m++] = v;
+            for (int k = 0; k + 1 < m; k++) {
+                const double mid = 0.5 * (t[k] + t[k + 1]);
+                /* ties go to A, the lower cut indices */
+                const rf_piece *w =
+                    rf_piece_z(&A[i], mid) >= rf_piece_z(&B[j], mid) ? &A[i] : &B[j];
+                st = env_push(out, w, t[k], t[k + 1]);
+                if (st != RF_OK)
+                    return st;
+            }
+        } else {
+            st = env_push(out, a_on ? &A[i] : &B[j], u, v);
+            if (st != RF_OK)
+                return st;
+        }
+        u = v;
+    }
+    return RF_OK;
+}
+
+/* ---- placing an outline ---- */
+
+static rf_status check_primitive(const rf_primitive *q)
+{
+    const double v[9] = {q->ys, q->zs, q->ye, q->ze, q->cy, q->cz, q->r, q->phi0, q->phi1};
+    if (q->kind != RF_PRIM_SEGMENT && q->kind != RF_PRIM_ARC)
+        return RF_ERR_BAD_INPUT;
+    for (int k = 0; k < (q->kind == RF_PRIM_ARC ? 9 : 4); k++)
+        if (!isfinite(v[k]))
+            return RF_ERR_BAD_INPUT;
+    if (q->kind == RF_PRIM_ARC) {
+        const double span = q->phi1 - q->phi0;
+        if (!(q->r > 0.0) || !(span > 0.0) || span > 2.0 * M_PI * (1.0 + DBL_EPSILON))
+            return RF_ERR_BAD_INPUT;
+        const double tol = RF_ON_CIRCLE * (q->r + fabs(q->cy) + fabs(q->cz));
+        if (fabs(hypot(q->ys - q->cy, q->zs - q->cz) - q->r) > tol ||
+            fabs(hypot(q->ye - q->cy, q->ze - q->cz) - q->r) > tol)
+            return RF_ERR_BAD_INPUT;
+    }
+    return RF_OK;
+}
+
+rf_status rf_outline_check(size_t n_prim, const rf_primitive *prim)
+{
+    if (n_prim == 0 || !prim)
+        return RF_ERR_BAD_INPUT;
+    for (size_t i = 0; i < n_prim; i++)
+        if (check_primitive(&prim[i]) != RF_OK)
+            return RF_ERR_BAD_INPUT;
+    return RF_OK;
+}
+
+typedef struct {
+    double oy, oz, c, s;
+} placement;
+
+static void place(const placement *pl, double y4, double z4, double *y, double *z)
+{
+    *y = pl->oy + pl->c * y4 - pl->s * z4;
+    *z = pl->oz + pl->s * y4 + pl->c * z4;
+}
+
+/* Append a copy of p to e as it is (parts are a bag, not an envelope: no fusing). */
+static rf_status append(rf_envelope *e, const rf_piece *p)
+{
+    rf_status st = env_reserve(e, e->n + 1);
+    if (st != RF_OK)
+        return st;
+    e->piece[e->n++] = *p;
+    return RF_OK;
+}
+
+/* Append the Y-monotone parts of primitive q (on the given side) of cut k
+ * as single pieces to parts. */
+static rf_status add_parts(const rf_primitive *q, int index, int side, size_t k,
+                           const placement *pl, double angle, rf_envelope *parts)
+{
+    const double sg = side ? -1.0 : 1.0;
+    double ys, zs, ye, ze;
+    place(pl, q->ys, sg * q->zs, &ys, &zs);
+    place(pl, q->ye, sg * q->ze, &ye, &ze);
+    rf_piece pc;
+    memset(&pc, 0, sizeof pc);
+    pc.cut = k;
+    pc.kind = q->kind;
+    pc.prim = index;
+    pc.side = side;
+    if (q->kind == RF_PRIM_SEGMENT) {
+        if (ys == ye)
+            return RF_OK; /* vertical: adds nothing to a max over Y */
+        const int fwd = ys < ye;
+        pc.p[0] = fwd ? ys : ye;
+        pc.p[1] = fwd ? zs : ze;
+        pc.p[2] = fwd ? ye : ys;
+        pc.p[3] = fwd ? ze : zs;
+        pc.y0 = pc.p[0];
+        pc.y1 = pc.p[2];
+        return append(parts, &pc);
+    }
+    double cy, cz;
+    place(pl, q->cy, sg * q->cz, &cy, &cz);
+    /* world angles; the mirror image runs from the mirrored end to the mirrored start */
+    double a0 = side ? -q->phi1 + angle : q->phi0 + angle;
+    double a1 = side ? -q->phi0 + angle : q->phi1 + angle;
+    double y_first = side ? ye : ys, y_last = side ? ys : ye;
+    /* split at the vertical tangents (angles k pi), where Y turns */
+    double b[4], yb[4];
+    int nb = 0;
+    b[nb] = a0;
+    yb[nb++] = y_first;
+    for (double kk = floor(a0 / M_PI) + 1.0; kk * M_PI < a1 - RF_ANGLE_SLACK && nb < 3; kk++) {
+        if (kk * M_PI <= a0 + RF_ANGLE_SLACK)
+            continue;
+        b[nb] = kk * M_PI;
+        yb[nb++] = fmod(fabs(kk), 2.0) == 0.0 ? cy + q->r : cy - q->r;
+    }
+    b[nb] = a1;
+    yb[nb++] = y_last;
+    pc.p[0] = cy;
+    pc.p[1] = cz;
+    pc.p[2] = q->r;
+    for (int m = 0; m + 1 < nb; m++) {
+        const double lo = fmin(yb[m], yb[m + 1]), hi = fmax(yb[m], yb[m + 1]);
+        if (!(hi > lo))
+            continue;
+        pc.p[3] = sin(0.5 * (b[m] + b[m + 1])) >= 0.0 ? 1.0 : -1.0;
+        pc.y0 = lo;
+        pc.y1 = hi;
+        rf_status st = append(parts, &pc);
+        if (st != RF_OK)
+            return st;
+    }
+    return RF_OK;
+}
+
+static int cmp_piece_y0(const void *a, const void *b)
+{
+    const double x = ((const rf_piece *)a)->y0, y = ((const rf_piece *)b)->y0;
+    return (x > y) - (x < y);
+}
+
+/* Envelope of one cut: merge its parts one by one (a handful of pieces),
+ * ping-ponging between two scratch buffers. */
+static rf_status cut_envelope(size_t n_prim, const rf_primitive *prim, size_t k,
+                              const placement *pl, double angle, rf_envelope *parts,
+                              rf_envelope *s0, rf_envelope *s1, rf_envelope *out)
+{
+    parts->n = 0;
+    rf_status st = RF_OK;
+    for (int side = 0; side < 2 && st == RF_OK; side++)
+        for (size_t i = 0; i < n_prim && st == RF_OK; i++)
+            st = add_parts(&prim[i], (int)i, side, k, pl, angle, parts);
+    if (st != RF_OK)
+        return st;
+    if (parts->n == 0)
+        return RF_ERR_BAD_INPUT; /* an outline of vertical segments only */
+    qsort(parts->piece, parts->n, sizeof(rf_piece), cmp_piece_y0);
+    rf_envelope *cur = s0, *nxt = s1;
+    cur->n = 0;
+    st = env_push(cur, &parts->piece[0], parts->piece[0].y0, parts->piece[0].y1);
+    for (size_t i = 1; i < parts->n && st == RF_OK; i++) {
+        st = merge(cur->piece, cur->n, &parts->piece[i], 1, nxt);
+        rf_envelope *t = cur;
+        cur = nxt;
+        nxt = t;
+    }
+    if (st != RF_OK)
+        return st;
+    out->piece = malloc(cur->n * sizeof(rf_piece));
+    if (!out->piece)
+        return RF_ERR_NOMEM;
+    memcpy(out->piece, cur->piece, cur->n * sizeof(rf_piece));
+    out->n = out->cap = cur->n;
+    return RF_OK;
+}
+
+rf_status rf_envelope_build(size_t n_prim, const rf_primitive *restrict prim, size_t n_cuts,
+                            const double *restrict oy, const double *restrict oz,
+                            const double *restrict angle, rf_envelope *out)
+{
+    if (!out)
+        return RF_ERR_BAD_INPUT;
+    memset(out, 0, sizeof *out);
+    if (n_cuts == 0 || !oy || !oz || !angle || rf_outline_check(n_prim, prim) != RF_OK)
+        return RF_ERR_BAD_INPUT;
+    for (size_t k = 0; k < n_cuts; k++)
+        if (!isfinite(oy[k]) || !isfinite(oz[k]) || !isfinite(angle[k]))
+            return RF_ERR_BAD_INPUT;
+    if (n_cuts > ((size_t)-1) / sizeof(rf_envelope))
+        return RF_ERR_NOMEM;
+
+    rf_envelope *env = calloc(n_cuts, sizeof *env);
+    rf_envelope parts = {0}, s0 = {0}, s1 = {0};
+    rf_status st = env ? RF_OK : RF_ERR_NOMEM;
+    for (size_t k = 0; k < n_cuts && st == RF_OK; k++) {
+        const placement pl = {oy[k], oz[k], cos(angle[k]), sin(angle[k])};
+        st = cut_envelope(n_prim, prim, k, &pl, angle[k], &parts, &s0, &s1, &env[k]);
+    }
+    rf_envelope_free(&parts);
+    rf_envelope_free(&s0);
+    rf_envelope_free(&s1);
+
+    /* balanced pairwise merge: log2(n_cuts) rounds, each linear in the
+     * total size when neighbouring cuts overlap only locally */
+    size_t count = n_cuts;
+    while (st == RF_OK && count > 1) {
+        size_t half = 0;
+        for (size_t i = 0; i + 1 < count; i += 2) {
+            rf_envelope m = {0};
+            st = merge(env[i].piece, env[i].n, env[i + 1].piece, env[i + 1].n, &m);
+            rf_envelope_free(&env[i]);
+            rf_envelope_free(&env[i + 1]);
+            env[half++] = m;
+            if (st != RF_OK)
+                break;
+        }
+        /* slots below half hold results; freed or moved-from slots are zeroed,
+         * so the cleanup below frees nothing twice */
+        if (st == RF_OK && count % 2 == 1) {
+            env[half++] = env[count - 1];
+            memset(&env[count - 1], 0, sizeof env[count - 1]);
+        }
+        count = half;
+    }
+    if (st == RF_OK) {
+        *out = env[0];
+        memset(&env[0], 0, sizeof env[0]);
+    }
+    if (env) {
+        for (size_t i = 0; i < n_cuts; i++)
+            rf_envelope_free(&env[i]);
+        free(env);
+    }
+    return st;
+}
+
+/* ---- evaluation ---- */
+
+/* First index in [lo, hi) whose piece starts after y (hi if none). */
+static size_t first_after(const rf_piece *piece, size_t lo, size_t hi, double y)
+{
+    while (lo < hi) {
+        const size_t mid = lo + (hi - lo) / 2;
+        if (piece[mid].y0 <= y)
+            lo = mid + 1;
+        else
+            hi = mid;
+    }
+    return lo;
+}
+
+rf_status rf_envelope_eval(size_t n_pieces, const rf_piece *restrict piece, size_t n,
+                           const double *restrict y, double *restrict z, size_t *bad)
+{
+    if ((n > 0 && (!y || !z)) || (n_pieces > 0 && !piece))
+        return RF_ERR_BAD_INPUT;
+    size_t next = 0; /* first piece after the previous point: sorted grids gallop from it */
+    for (size_t i = 0; i < n; i++) {
+        /* fast path for sorted grids: still on the previous point's piece */
+        if (next > 0 && piece[next - 1].y0 <= y[i] && y[i] <= piece[next - 1].y1 &&
+            (next == n_pieces || y[i] < piece[next].y0)) {
+            z[i] = rf_piece_z(&piece[next - 1], y[i]);
+            continue;
+        }
+        size_t lo = 0, hi = n_pieces;
+        if (next > 0 && piece[next - 1].y0 <= y[i]) {
+            /* gallop forward: bracket the answer in [lo, hi) in O(log distance) */
+            size_t step = 1;
+            lo = next;
+            while (lo + step < n_pieces && piece[lo + step].y0 <= y[i]) {
+                lo += step;
+                step *= 2;
+            }
+            hi = lo + step < n_pieces ? lo + step : n_pieces;
+        }
+        next = first_after(piece, lo, hi, y[i]);
+        if (next == 0 || !(y[i] <= piece[next - 1].y1)) {
+            if (bad)
+                *bad = i;
+            return RF_ERR_NOT_COVERED;
+        }
+        z[i] = rf_piece_z(&piece[next - 1], y[i]);
+    }
+    return RF_OK;
+}

@@ -1,0 +1,75 @@
+/*
+ * Exact upper envelope of cutting-head outlines in the lift plane
+ * (MODEL.md sec. 3, paper Eq. 15-16, Fig. 9).
+ *
+ * A head is a meridian outline of arcs and segments in its own frame (y4
+ * along the axis, z4 >= 0 radial).  Each cut places the outline and its
+ * mirror (z4 -> -z4) in the world (Y, Z) plane by a rotation through the
+ * lift angle and a translation.  The envelope Z(Y) = max over every piece of
+ * every cut is built from closed-form arc/segment intersections, so its
+ * breakpoints are exact to rounding, and it is returned as a sorted list of
+ * pieces (arc parts and segments) with their Y ranges.
+ */
+#ifndef RF_ENVELOPE_H
+#define RF_ENVELOPE_H
+
+#include <stddef.h>
+
+#include "rf_status.h"
+
+enum { RF_PRIM_SEGMENT = 0, RF_PRIM_ARC = 1 };
+
+/* One primitive of a meridian outline, in the head frame (m, rad). */
+typedef struct {
+    int kind;              /* RF_PRIM_SEGMENT or RF_PRIM_ARC */
+    double ys, zs, ye, ze; /* start and end point; adjacent primitives should share them */
+    double cy, cz, r;      /* arc: centre and radius */
+    double phi0, phi1;     /* arc: counter-clockwise from phi0 to phi1, 0 < phi1 - phi0 <= 2 pi */
+} rf_primitive;
+
+/* One piece of an envelope: Z(Y) on [y0, y1] is an arc part or a segment. */
+typedef struct {
+    double y0, y1; /* Y range, y0 < y1 */
+    double p[4];   /* arc: cy, cz, r, sign (+1 upper half, -1 lower half);
+                      segment: ya, za, yb, zb, its world endpoints with ya < yb */
+    size_t cut;    /* index of the cut */
+    int kind;      /* RF_PRIM_SEGMENT or RF_PRIM_ARC */
+    int prim;      /* index of the primitive in the outline */
+    int side;      /* 0: the z4 >= 0 half of the section, 1: its mirror image */
+} rf_piece;
+
+/* A piecewise envelope: pieces sorted by Y, not overlapping; gaps where no
+ * cut reaches.  Pieces that touch share their end value bit for bit. */
+typedef struct {
+    rf_piece *piece;
+    size_t n, cap;
+} rf_envelope;
+
+/* Validate an outline: finite values, known kinds, r > 0, arc spans in
+ * (0, 2 pi], and arc end points on their circle. */
+rf_status rf_outline_check(size_t n_prim, const rf_primitive *prim);
+
+/*
+ * Envelope of n_cuts placements of the outline.  Cut k puts the head-frame
+ * point (y4, z4) at (oy[k] + c y4 - s z4, oz[k] + s y4 + c z4) with
+ * c = cos(angle[k]), s = sin(angle[k]) (angle = lift angle theta2).  On
+ * success *out holds the envelope (free it with rf_envelope_free); on failure
+ * *out is empty.
+ */
+rf_status rf_envelope_build(size_t n_prim, const rf_primitive *restrict prim, size_t n_cuts,
+                            const double *restrict oy, const double *restrict oz,
+                            const double *restrict angle, rf_envelope *out);
+
+void rf_envelope_free(rf_envelope *env);
+
+/* Z of one piece at Y (Y is not checked against the piece's range). */
+double rf_piece_z(const rf_piece *p, double y);
+
+/*
+ * Z of the envelope at the n points y.  A point outside every piece gives
+ * RF_ERR_NOT_COVERED with its index in *bad (z is then incomplete).
+ */
+rf_status rf_envelope_eval(size_t n_pieces, const rf_piece *restrict piece, size_t n,
+                           const double *restrict y, double *restrict z, size_t *bad);
+
+#endif /* RF_ENVELOPE_H */
