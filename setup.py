@@ -9,6 +9,9 @@ CORE_SOURCES = [
     "csrc/rf_status.c",
     "csrc/rf_dopri5.c",
     "csrc/rf_swing.c",
+    "csrc/rf_cutting.c",
+    "csrc/rf_kinematics.c",
+    "csrc/rf_envelope.c",
 ]
 
 if sys.platform == "win32":

@@ -19,6 +19,8 @@ const char *rf_status_message(int status)
         return "load evaluated outside the time range of its samples";
     case RF_ERR_RHS:
         return "the right-hand side reported a failure";
+    case RF_ERR_NOT_COVERED:
+        return "point outside the interval covered by the cuts of the envelope";
     default:
         return "unknown error";
     }

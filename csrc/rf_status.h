@@ -16,7 +16,8 @@ typedef enum {
     RF_ERR_MAX_STEPS = 4,       /* step-count limit reached */
     RF_ERR_NONFINITE = 5,       /* state or derivative became inf/NaN */
     RF_ERR_LOAD_RANGE = 6,      /* load evaluated outside its sample range */
-    RF_ERR_RHS = 7              /* the right-hand side reported a failure */
+    RF_ERR_RHS = 7,             /* the right-hand side reported a failure */
+    RF_ERR_NOT_COVERED = 8      /* a point lies where no cut of an envelope reaches */
 } rf_status;
 
 /* Static, human-readable text for a status code (never NULL). */

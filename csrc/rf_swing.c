@@ -34,6 +34,12 @@ int rf_load_check(const rf_load *load)
             if (!(load->sample_t[i] > load->sample_t[i - 1]))
                 return RF_ERR_BAD_INPUT;
         return RF_OK;
+    case RF_LOAD_CUTTING:
+        if (!load->layout || !load->cut || !isfinite(load->boom_length) ||
+            !isfinite(load->axial_arm) || !isfinite(load->moment_offset) ||
+            !isfinite(load->moment_gain))
+            return RF_ERR_BAD_INPUT;
+        return rf_cut_check(load->layout, load->cut);
     default:
         return RF_ERR_BAD_INPUT;
     }
@@ -85,6 +91,13 @@ int rf_load_moment(rf_load *load, double t, double *m)
         size_t i = sample_interval(load, t);
         double w = (t - ts[i]) / (ts[i + 1] - ts[i]);
         *m = ms[i] + w * (ms[i + 1] - ms[i]);
+        return RF_OK;
+    }
+    if (load->kind == RF_LOAD_CUTTING) {
+        rf_cut_force F;
+        rf_cut_force_at(load->layout, load->cut, t, &F);
+        *m = load->moment_offset +
+             load->moment_gain * (load->axial_arm * F.f_axial + load->boom_length * F.f_lift);
         return RF_OK;
     }
     return RF_ERR_BAD_INPUT;

@@ -13,13 +13,17 @@
 
 #include <stddef.h>
 
+#include "rf_cutting.h"
 #include "rf_dopri5.h"
 
 typedef enum {
     /* M(t) = constant + sum_k amplitude_k * sin(omega_k * t + phase_k) */
     RF_LOAD_HARMONIC = 0,
     /* M(t) linear between samples (t_k, m_k); t_k strictly increasing */
-    RF_LOAD_SAMPLED = 1
+    RF_LOAD_SAMPLED = 1,
+    /* M(t) = offset + gain * (axial_arm * F_axial(t) + boom_length * F_lift(t)), the pick
+     * model (Eq. 8); offset 0 and gain 1 unless a calibration says otherwise */
+    RF_LOAD_CUTTING = 2
 } rf_load_kind;
 
 typedef struct {
@@ -35,6 +39,13 @@ typedef struct {
     const double *sample_t;   /* s, strictly increasing */
     const double *sample_m;   /* N m */
     size_t cursor;            /* search hint; the evaluator updates it */
+    /* cutting */
+    const rf_pick_layout *layout;
+    const rf_cut_state *cut;
+    double boom_length;       /* l, m: arm of F_lift about the lift pivot */
+    double axial_arm;         /* b, m: arm of F_axial */
+    double moment_offset;     /* N m */
+    double moment_gain;
 } rf_load;
 
 /* Check an rf_load's data (finite values, sorted samples). */

@@ -9,6 +9,10 @@ presets.EBZ200
     The founding paper's machine (Liu et al. 2021).
 simulate_swing
     Boom swing ODE (Eq. 8) by Dormand-Prince 5(4) in C.
+forward_kinematics, inverse_kinematics
+    The boom's kinematic chain (Eq. 9) in closed form, both directions.
+roof_profile
+    Exact roof profile (envelope of the cuts, Fig. 9) and its roughness.
 """
 
 try:
@@ -20,14 +24,48 @@ except ImportError as exc:  # pragma: no cover - depends on how roadform was ins
         "running from a source checkout without building imports the sources alone.") from exc
 
 from . import errors, presets
-from .config import (BoomDynamics, HeadGeometry, Machine, ModalSummary, Operation,
-                     RoadheaderConfig, load_config)
+from .config import (BoomDynamics, Cutting, HeadGeometry, Hydraulics, Machine, Material,
+                     ModalSummary, Operation, PickLayoutSpec, RoadheaderConfig, load_config)
 from .swing import HarmonicLoad, SampledLoad, SwingResult, simulate_swing
+from .cutting import (CutForces, CuttingLoad, EvansLaw, ForceLaw, GoktanLaw, LinearLaw,
+                      ResonanceWarning, calibrate_swing_range, forcing_lines)
+from .hydraulics import SwingModel, swing_model
+from .picks import PickLayout
+from .head import Arc, HeadProfile, Segment
+from .kinematics import JointSolution, Pose, forward_kinematics, inverse_kinematics
+from .profile import EnvelopePieces, Profile, ProfileMetrics, roof_profile
 
 __version__ = "0.1.0"
 
 __all__ = [
+    "CutForces",
+    "CuttingLoad",
+    "EvansLaw",
+    "ForceLaw",
+    "GoktanLaw",
+    "LinearLaw",
+    "PickLayout",
+    "ResonanceWarning",
+    "SwingModel",
+    "calibrate_swing_range",
+    "forcing_lines",
+    "swing_model",
+    "Arc",
+    "EnvelopePieces",
+    "HeadProfile",
+    "JointSolution",
+    "Pose",
+    "Profile",
+    "ProfileMetrics",
+    "Segment",
+    "forward_kinematics",
+    "inverse_kinematics",
+    "roof_profile",
     "BoomDynamics",
+    "Cutting",
+    "Hydraulics",
+    "Material",
+    "PickLayoutSpec",
     "HarmonicLoad",
     "HeadGeometry",
     "Machine",

@@ -19,6 +19,10 @@ UNITS: dict[str, tuple[float, float, str]] = {
     "m2": (1.0, 1.0, "m^2"),
     "m3": (1.0, 1.0, "m^3"),
     "N_s_per_m": (1.0, 1.0, "N s/m"),
+    "rpm": (math.pi, 30.0, "rad/s"),
+    "m_per_min": (1.0, 60.0, "m/s"),
+    "MJ_per_m3": (1e6, 1.0, "J/m^3"),
+    "1": (1.0, 1.0, "1"),  # dimensionless: the key carries no suffix
 }
 
 

@@ -32,6 +32,10 @@ __all__ = [
     "HeadGeometry",
     "BoomDynamics",
     "Operation",
+    "Hydraulics",
+    "Cutting",
+    "Material",
+    "PickLayoutSpec",
     "RoadheaderConfig",
     "ModalSummary",
     "load_config",
@@ -52,10 +56,36 @@ def quantity(unit: str, doc: str, *, low: float = -INF, high: float = INF,
     })
 
 
+def flag(doc: str, *, default: bool = False):
+    """A boolean dataclass field (TOML ``true``/``false``; key without unit suffix)."""
+    return field(default=default, metadata={"kind": "flag", "doc": doc})
+
+
+def choice(doc: str, options: tuple[str, ...], *, default: str):
+    """A string field with a fixed set of values (key without unit suffix)."""
+    return field(default=default, metadata={"kind": "choice", "doc": doc, "options": options})
+
+
+def integer(doc: str, *, low: int, high: int, default: Any = dataclasses.MISSING):
+    """An integer field in [low, high] (key without unit suffix)."""
+    return field(default=default, metadata={"kind": "integer", "doc": doc, "low": low, "high": high})
+
+
+def _key(f: dataclasses.Field) -> str:
+    """External name of a field: quantities carry their unit suffix."""
+    unit = f.metadata.get("unit", "1")
+    return f.name if unit == "1" else f"{f.name}_{unit}"
+
+
+def _to_edge(f: dataclasses.Field, value: Any) -> Any:
+    return from_si(value, f.metadata["unit"]) if "unit" in f.metadata else value
+
+
 def _range_text(meta: dict) -> str:
     lo = "(" if meta["low_open"] or meta["low"] == -INF else "["
     hi = ")" if meta["high_open"] or meta["high"] == INF else "]"
-    return f"{lo}{meta['low']:g}, {meta['high']:g}{hi} {meta['unit']} (finite)"
+    unit = "" if meta["unit"] == "1" else f" {meta['unit']}"
+    return f"{lo}{meta['low']:g}, {meta['high']:g}{hi}{unit} (finite)"
 
 
 class _Section:
@@ -66,22 +96,50 @@ class _Section:
 
     def __post_init__(self) -> None:
         for f in dataclasses.fields(self):
-            value = getattr(self, f.name)
-            meta = f.metadata
-            key = f"{type(self).__name__}.{f.name}"
-            if isinstance(value, bool) or not isinstance(value, numbers.Real):
-                raise ParameterTypeError(
-                    f"{key} must be a real number in {si_name(meta['unit'])}, "
-                    f"got {type(value).__name__} {value!r}")
-            value = float(value)
-            edge = from_si(value, meta["unit"])
-            ok = math.isfinite(value) and (
-                (edge > meta["low"] if meta["low_open"] else edge >= meta["low"])
-                and (edge < meta["high"] if meta["high_open"] else edge <= meta["high"]))
-            if not ok:
-                raise ParameterError(f"{key}_{meta['unit']}", edge, _range_text(meta))
-            object.__setattr__(self, f.name, value)
+            kind = f.metadata.get("kind", "quantity")
+            check = {"quantity": self._check_quantity, "flag": self._check_flag,
+                     "choice": self._check_choice, "integer": self._check_integer}[kind]
+            object.__setattr__(self, f.name, check(f, getattr(self, f.name)))
         self._check_consistency()
+
+    def _check_quantity(self, f: dataclasses.Field, value: Any) -> float:
+        meta = f.metadata
+        key = f"{type(self).__name__}.{f.name}"
+        if isinstance(value, bool) or not isinstance(value, numbers.Real):
+            raise ParameterTypeError(
+                f"{key} must be a real number in {si_name(meta['unit'])}, "
+                f"got {type(value).__name__} {value!r}")
+        value = float(value)
+        edge = from_si(value, meta["unit"])
+        ok = math.isfinite(value) and (
+            (edge > meta["low"] if meta["low_open"] else edge >= meta["low"])
+            and (edge < meta["high"] if meta["high_open"] else edge <= meta["high"]))
+        if not ok:
+            raise ParameterError(f"{type(self).__name__}.{_key(f)}", edge, _range_text(meta))
+        return value
+
+    def _check_flag(self, f: dataclasses.Field, value: Any) -> bool:
+        if not isinstance(value, bool):
+            raise ParameterTypeError(f"{type(self).__name__}.{f.name} must be true or false, "
+                                     f"got {value!r}")
+        return value
+
+    def _check_choice(self, f: dataclasses.Field, value: Any) -> str:
+        options = f.metadata["options"]
+        if value not in options:
+            raise ParameterError(f"{type(self).__name__}.{f.name}", value,
+                                 "one of " + ", ".join(repr(o) for o in options))
+        return value
+
+    def _check_integer(self, f: dataclasses.Field, value: Any) -> int:
+        meta = f.metadata
+        if isinstance(value, bool) or not isinstance(value, numbers.Integral):
+            raise ParameterTypeError(f"{type(self).__name__}.{f.name} must be an integer, "
+                                     f"got {value!r}")
+        if not meta["low"] <= value <= meta["high"]:
+            raise ParameterError(f"{type(self).__name__}.{f.name}", value,
+                                 f"[{meta['low']}, {meta['high']}] (integer)")
+        return int(value)
 
     def _check_consistency(self) -> None:
         """Checks between fields; overridden where needed."""
@@ -90,12 +148,11 @@ class _Section:
     @classmethod
     def external_keys(cls) -> dict[str, str]:
         """Map of external (unit-suffixed) key -> attribute name."""
-        return {f"{f.name}_{f.metadata['unit']}": f.name for f in dataclasses.fields(cls)}
+        return {_key(f): f.name for f in dataclasses.fields(cls)}
 
-    def to_dict(self) -> dict[str, float]:
+    def to_dict(self) -> dict[str, Any]:
         """Values in edge units under unit-suffixed keys (``{"crown_radius_mm": 416.0, ...}``)."""
-        return {f"{f.name}_{f.metadata['unit']}": from_si(getattr(self, f.name), f.metadata["unit"])
-                for f in dataclasses.fields(self)}
+        return {_key(f): _to_edge(f, getattr(self, f.name)) for f in dataclasses.fields(self)}
 
     @classmethod
     def from_dict(cls, values: dict[str, Any]):
@@ -111,22 +168,26 @@ class _Section:
             raise ParameterError(f"{cls.__name__} key {unknown[0]!r}", values[unknown[0]],
                                  "one of " + ", ".join(keys))
         kwargs = {}
+        fields_by_name = {f.name: f for f in dataclasses.fields(cls)}
         for key, name in keys.items():
-            if key in values:
-                value = values[key]
+            if key not in values:
+                continue
+            value, f = values[key], fields_by_name[name]
+            if "unit" in f.metadata:
                 if isinstance(value, bool) or not isinstance(value, numbers.Real):
                     raise ParameterTypeError(
                         f"{cls.__name__}.{key} must be a number, got {type(value).__name__} {value!r}")
-                unit = key[len(name) + 1:]
-                kwargs[name] = to_si(float(value), unit)
+                value = to_si(float(value), f.metadata["unit"])
+            kwargs[name] = value
         missing = [k for k, n in keys.items()
-                   if n not in kwargs and cls.__dataclass_fields__[n].default is dataclasses.MISSING]
+                   if n not in kwargs and fields_by_name[n].default is dataclasses.MISSING]
         if missing:
             raise ParameterError(f"{cls.__name__} key {missing[0]!r}", None, "required")
         return cls(**kwargs)
 
     def __repr__(self) -> str:
-        items = ", ".join(f"{k}={v:.10g}" for k, v in self.to_dict().items())
+        items = ", ".join(f"{k}={v:.10g}" if isinstance(v, float) else f"{k}={v!r}"
+                          for k, v in self.to_dict().items())
         return f"{type(self).__name__}({items})"
 
 
@@ -317,7 +378,108 @@ class Operation(_Section):
     extension: float = quantity("mm", "d, telescopic extension", low=0.0, default=0.0)
 
 
+@dataclass(frozen=True, repr=False)
+class Hydraulics(_Section):
+    """Lift-cylinder hydraulics beyond the paper's constant spring (MODEL.md sec. 5).
+
+    Every default reproduces the paper's model exactly: constant bulk modulus,
+    equal chambers, constant theta3, load independent of the pressure.
+    """
+
+    section: ClassVar[str] = "hydraulics"
+
+    pressure: float = quantity("MPa", "lift-cylinder pressure (the paper's 18, 20, 25 MPa)",
+                               low=0.0, low_open=True, default=20e6)
+    reference_pressure: float = quantity("MPa", "pressure at which the cutting load is as "
+                                         "modelled (for pressure_scales_load)",
+                                         low=0.0, low_open=True, default=20e6)
+    pressure_scales_load: bool = flag("scale the cutting load by pressure / reference_pressure "
+                                      "(the paper's explanation of Fig. 11)")
+    air_fraction: float = quantity("1", "volume fraction of entrained air at atmospheric "
+                                   "pressure; 0 = pure oil (bulk modulus constant)",
+                                   low=0.0, high=1.0, high_open=True, default=0.0)
+    polytropic_index: float = quantity("1", "polytropic index of the air (1 isothermal, "
+                                       "1.4 adiabatic)", low=1.0, high=1.4, default=1.4)
+    rod_area_ratio: float = quantity("1", "A2/A1, rod-side to cap-side piston area; the mean "
+                                     "of the two is A_p", low=0.0, high=1.0, low_open=True,
+                                     default=1.0)
+    cap_volume_fraction: float = quantity("1", "V1/V_t, share of the cap-side chamber in the "
+                                          "total volume", low=0.0, high=1.0, low_open=True,
+                                          high_open=True, default=0.5)
+    linkage: bool = flag("compute theta3 from the cylinder linkage at the lift angle instead "
+                         "of BoomDynamics.cylinder_angle")
+    cylinder_base_y: float = quantity("m", "cylinder base ahead of the lift pivot, in the lift "
+                                      "plane (assumed default)", default=0.57)
+    cylinder_base_z: float = quantity("m", "cylinder base above the lift pivot (assumed "
+                                      "default: theta3 = 0 at zero lift)", default=-1.2)
+    attachment_angle: float = quantity("deg", "angle of the boom attachment point O-A from "
+                                       "the boom axis (|OA| = cylinder_arm)", low=-90.0,
+                                       high=90.0, low_open=True, high_open=True, default=0.0)
+
+
+@dataclass(frozen=True, repr=False)
+class Cutting(_Section):
+    """Operating state of the rotating head (MODEL.md sec. 6)."""
+
+    section: ClassVar[str] = "cutting"
+
+    head_speed: float = quantity("rpm", "rotational speed of the cutting head",
+                                 low=0.0, low_open=True, default=46.0 * math.pi / 30.0)
+    reverse_rotation: bool = flag("rotate the head the other way (phi decreasing)")
+    sweep_speed: float = quantity("m_per_min", "speed of the head over the face",
+                                  low=0.0, default=2.0 / 60.0)
+    motion_angle: float = quantity("deg", "direction of that motion in the head cross-section: "
+                                   "0 = slewing towards +X, 90 = lifting", low=-360.0,
+                                   high=360.0, default=0.0)
+    sump_depth: float = quantity("mm", "axial depth of the head in the rock, from the tip",
+                                 low=0.0, default=0.55)
+
+
+@dataclass(frozen=True, repr=False)
+class Material(_Section):
+    """Coal-rock and pick data for the pick-force law (MODEL.md sec. 6)."""
+
+    section: ClassVar[str] = "material"
+
+    law: str = choice("pick-force law", ("linear", "evans", "goktan"), default="evans")
+    specific_energy: float = quantity("MJ_per_m3", "k_c of the linear law Z = k_c h w",
+                                      low=0.0, default=20e6)
+    tensile_strength: float = quantity("MPa", "sigma_t (Evans, Goktan)", low=0.0, default=1.5e6)
+    compressive_strength: float = quantity("MPa", "sigma_c (Evans)", low=0.0, low_open=True,
+                                           default=20e6)
+    tip_angle: float = quantity("deg", "theta, tip angle of the conical pick", low=0.0,
+                                high=180.0, low_open=True, high_open=True,
+                                default=math.radians(80.0))
+    rake_angle: float = quantity("deg", "psi, rake angle (Goktan)", low=-90.0, high=90.0,
+                                 low_open=True, high_open=True, default=0.0)
+    normal_ratio: float = quantity("1", "k_y = Y/Z, normal to cutting force", low=0.0,
+                                   default=0.8)
+    heterogeneity: float = quantity("1", "sigma of a mean-one log-normal factor per pick and "
+                                    "chip; 0 = homogeneous", low=0.0, high=3.0, default=0.0)
+    seed: int = integer("seed of the heterogeneity", low=0, high=2**63 - 1, default=0)
+
+
+@dataclass(frozen=True, repr=False)
+class PickLayoutSpec(_Section):
+    """A regular pick layout: helical lines along the head's meridian (MODEL.md sec. 6)."""
+
+    section: ClassVar[str] = "picks"
+
+    starts: int = integer("number of helical pick lines", low=1, high=24, default=3)
+    picks_per_line: int = integer("picks on each line", low=1, high=500, default=14)
+    track_spacing: float = quantity("mm", "arc length along the meridian between the picks "
+                                    "of one line", low=0.0, low_open=True, default=0.09)
+    first_track: float = quantity("mm", "arc length from the tip to the first pick of a line",
+                                  low=0.0, default=0.03)
+    helix_lead: float = quantity("mm", "axial advance of a line per turn", low=0.0,
+                                 low_open=True, default=1.0)
+    interleave: bool = flag("offset the lines by track_spacing/starts so that every pick cuts "
+                            "its own track", default=True)
+
+
 _SECTIONS = (Machine, HeadGeometry, BoomDynamics, Operation)
+_OPTIONAL_SECTIONS = (Hydraulics, Cutting, Material, PickLayoutSpec)
+_ALL_SECTIONS = _SECTIONS + _OPTIONAL_SECTIONS
 
 
 @dataclass(frozen=True)
@@ -329,7 +491,10 @@ class RoadheaderConfig:
     name : str
         Label used in reports and plots.
     machine, head, dynamics, operation
-        The four sections.
+        The four required sections.
+    hydraulics, cutting, material, picks
+        Optional sections; their defaults reproduce the paper's constant model
+        (hydraulics) or are documented assumptions (cutting, material, picks).
     """
 
     name: str
@@ -337,11 +502,15 @@ class RoadheaderConfig:
     head: HeadGeometry
     dynamics: BoomDynamics
     operation: Operation
+    hydraulics: Hydraulics = field(default_factory=Hydraulics)
+    cutting: Cutting = field(default_factory=Cutting)
+    material: Material = field(default_factory=Material)
+    picks: PickLayoutSpec = field(default_factory=PickLayoutSpec)
 
     def __post_init__(self) -> None:
         if not isinstance(self.name, str):
             raise ParameterTypeError(f"RoadheaderConfig.name must be a str, got {self.name!r}")
-        for cls in _SECTIONS:
+        for cls in _ALL_SECTIONS:
             value = getattr(self, cls.section)
             if not isinstance(value, cls):
                 raise ParameterTypeError(f"RoadheaderConfig.{cls.section} must be a {cls.__name__}, "
@@ -354,34 +523,35 @@ class RoadheaderConfig:
     def to_dict(self) -> dict[str, Any]:
         """Nested dict in edge units, e.g. ``{"name": ..., "head": {"crown_radius_mm": 416.0}}``."""
         out: dict[str, Any] = {"name": self.name}
-        for cls in _SECTIONS:
+        for cls in _ALL_SECTIONS:
             out[cls.section] = getattr(self, cls.section).to_dict()
         return out
 
     @classmethod
     def from_dict(cls, values: dict[str, Any]) -> "RoadheaderConfig":
-        """Inverse of :meth:`to_dict`; every section is required."""
+        """Inverse of :meth:`to_dict`; the optional sections may be left out."""
         if not isinstance(values, dict):
             raise ParameterTypeError(f"RoadheaderConfig expects a dict, got {type(values).__name__}")
-        allowed = {"name"} | {c.section for c in _SECTIONS}
+        allowed = {"name"} | {c.section for c in _ALL_SECTIONS}
         unknown = sorted(set(values) - allowed)
         if unknown:
             raise ParameterError(f"RoadheaderConfig key {unknown[0]!r}", values[unknown[0]],
                                  "one of " + ", ".join(sorted(allowed)))
-        missing = sorted(allowed - set(values) - {"name"})
+        missing = sorted({c.section for c in _SECTIONS} - set(values))
         if missing:
             raise ParameterError(f"RoadheaderConfig section [{missing[0]}]", None, "required")
-        sections = {c.section: c.from_dict(values[c.section]) for c in _SECTIONS}
+        sections = {c.section: c.from_dict(values[c.section])
+                    for c in _ALL_SECTIONS if c.section in values}
         return cls(name=values.get("name", "unnamed"), **sections)
 
     def to_toml(self, path: str | os.PathLike | None = None) -> str:
         """TOML text of the configuration; also written to `path` if given."""
         lines = ["# roadform configuration; every key carries its unit",
                  f"name = {_toml_string(self.name)}"]
-        for cls in _SECTIONS:
+        for cls in _ALL_SECTIONS:
             lines += ["", f"[{cls.section}]"]
             for key, value in getattr(self, cls.section).to_dict().items():
-                lines.append(f"{key} = {value!r}")
+                lines.append(f"{key} = {_toml_value(value)}")
         text = "\n".join(lines) + "\n"
         if path is not None:
             with open(path, "w", encoding="utf-8") as fh:
@@ -402,6 +572,14 @@ class RoadheaderConfig:
         except tomllib.TOMLDecodeError as exc:
             raise ParameterError("TOML text", text[:40] + "...", f"valid TOML ({exc})") from None
         return cls.from_dict(values)
+
+
+def _toml_value(value: Any) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, str):
+        return _toml_string(value)
+    return repr(value)
 
 
 def _toml_string(text: str) -> str:

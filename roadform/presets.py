@@ -8,9 +8,11 @@ Numbers the paper does not give are marked *assumed*.
 
 from __future__ import annotations
 
-from .config import BoomDynamics, HeadGeometry, Machine, Operation, RoadheaderConfig
+from .config import (BoomDynamics, Cutting, HeadGeometry, Hydraulics, Machine, Material, Operation,
+                     PickLayoutSpec, RoadheaderConfig)
+from .cutting import CuttingLoad, LoadCalibration
 
-__all__ = ["EBZ200", "PRESETS", "get_preset"]
+__all__ = ["EBZ200", "EBZ200_PAPER_CALIBRATION", "PRESETS", "get_preset", "paper_calibrated_load"]
 
 EBZ200 = RoadheaderConfig(
     name="EBZ200",
@@ -37,7 +39,34 @@ EBZ200 = RoadheaderConfig(
         "lift_angle_deg": 42.0, "feed_step_mm": 550.0, "slew_angle_deg": 0.0,
         "extension_mm": 0.0,
     }),
+    # the paper's constant hydraulic spring (every extension off); 20 MPa is the
+    # middle of the paper's 18/20/25 MPa
+    hydraulics=Hydraulics.from_dict({"pressure_MPa": 20.0, "reference_pressure_MPa": 20.0}),
+    # all assumed (the paper gives no operating state): EBZ200-class head speed,
+    # a slewing sweep towards +X, sumped by one feed step
+    cutting=Cutting.from_dict({
+        "head_speed_rpm": 46.0, "reverse_rotation": False, "sweep_speed_m_per_min": 2.0,
+        "motion_angle_deg": 0.0, "sump_depth_mm": 550.0,
+    }),
+    # all assumed: a medium-hard coal, conical picks of 80 deg tip angle, Evans's law
+    material=Material.from_dict({
+        "law": "evans", "specific_energy_MJ_per_m3": 20.0, "tensile_strength_MPa": 1.5,
+        "compressive_strength_MPa": 20.0, "tip_angle_deg": 80.0, "rake_angle_deg": 0.0,
+        "normal_ratio": 0.8, "heterogeneity": 0.0, "seed": 0,
+    }),
+    # all assumed: 3 interleaved helical lines of 14 picks (42 picks), 90 mm apart
+    picks=PickLayoutSpec.from_dict({
+        "starts": 3, "picks_per_line": 14, "track_spacing_mm": 90.0, "first_track_mm": 30.0,
+        "helix_lead_mm": 1000.0, "interleave": True,
+    }),
 )
+
+
+#: M = offset + gain * M_picks fitted by ``calibrate_swing_range(EBZ200)`` (5 s from
+#: rest) to the paper's swing range: a calibration, not physics.  Refitted and
+#: checked by tests/test_cutting.py.
+EBZ200_PAPER_CALIBRATION = LoadCalibration(offset=35173242.40927753, gain=70.59314614446953,
+                                           target_deg=(-1.23, 4.72), duration=5.0)
 
 #: presets by lower-case name
 PRESETS: dict[str, RoadheaderConfig] = {"ebz200": EBZ200}
@@ -51,3 +80,14 @@ def get_preset(name: str) -> RoadheaderConfig:
         return PRESETS[name.lower()]
     except (KeyError, AttributeError):
         raise ParameterError("preset", name, "one of " + ", ".join(PRESETS)) from None
+
+
+def paper_calibrated_load(config: RoadheaderConfig = None):
+    """The EBZ200 pick load calibrated to the paper's swing of +4.72 / -1.23 deg (Sec. 3.2).
+
+    ``M = offset + gain * M_picks`` with the constants of
+    :data:`EBZ200_PAPER_CALIBRATION`.  A *calibration*: the physical pick forces
+    of the preset give swings several times smaller, because Table 1's
+    stiffness needs a moment of order 1e7 N m for 4.7 deg (MODEL.md sec. 6).
+    """
+    return EBZ200_PAPER_CALIBRATION.apply(CuttingLoad.from_config(EBZ200 if config is None else config))

@@ -3,15 +3,18 @@
 ``J theta'' + c theta' + k theta = M(t)`` is integrated in C by an adaptive
 Dormand-Prince 5(4) method that replays SciPy's ``RK45`` step for step (same
 tableau, RMS error norm, initial-step rule and step controller; see
-``docs/model.md``).  The moment ``M(t)`` is a :class:`HarmonicLoad` or a
-:class:`SampledLoad`; both are evaluated in C inside the right-hand side.
+``docs/model.md``).  The moment ``M(t)`` is a :class:`HarmonicLoad`, a
+:class:`SampledLoad` or the pick model's :class:`~roadform.cutting.CuttingLoad`;
+each is evaluated in C inside the right-hand side.  J, c and k come from
+:func:`~roadform.hydraulics.swing_model` (the paper's constant model unless the
+configuration's hydraulics section says otherwise).
 """
 
 from __future__ import annotations
 
 import math
 import numbers
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from functools import cached_property
 from typing import Any
 
@@ -19,7 +22,9 @@ import numpy as np
 
 from . import _core
 from .config import BoomDynamics, RoadheaderConfig
+from .cutting import CutForces, CuttingLoad, warn_near_resonance
 from .errors import InputError, ParameterError, ParameterTypeError
+from .hydraulics import SwingModel, swing_model
 
 __all__ = ["HarmonicLoad", "SampledLoad", "SwingResult", "simulate_swing"]
 
@@ -144,7 +149,7 @@ class SampledLoad:
                 f"M in [{self.moments.min():.4g}, {self.moments.max():.4g}] N m)")
 
 
-_LOADS = (HarmonicLoad, SampledLoad)
+_LOADS = (HarmonicLoad, SampledLoad, CuttingLoad)
 
 
 @dataclass(frozen=True, eq=False)
@@ -161,10 +166,10 @@ class SwingResult:
         Load moment M(t) at `t`, N m (computed on first access).
     nfev, naccept, nreject : int
         Right-hand-side evaluations, accepted and rejected steps.
-    dynamics : BoomDynamics
-        The dynamics that were integrated.
-    load : HarmonicLoad or SampledLoad
-        The load.
+    model : SwingModel
+        J, c, k (and how they were derived) that were integrated.
+    load : HarmonicLoad, SampledLoad or CuttingLoad
+        The load (for a CuttingLoad, with the configuration's pressure scaling applied).
     rtol, atol
         Tolerances used.
     """
@@ -175,7 +180,7 @@ class SwingResult:
     nfev: int
     naccept: int
     nreject: int
-    dynamics: BoomDynamics
+    model: SwingModel
     load: Any
     rtol: float
     atol: Any
@@ -184,6 +189,13 @@ class SwingResult:
     def moment(self) -> np.ndarray:
         """Load moment M(t) at the output times, N m."""
         return self.load.moment(self.t)
+
+    @cached_property
+    def forces(self) -> CutForces:
+        """Pick-model forces and torque at the output times (CuttingLoad only)."""
+        if not isinstance(self.load, CuttingLoad):
+            raise ParameterTypeError(f"forces are defined for a CuttingLoad, not a {type(self.load).__name__}")
+        return self.load.forces(self.t)
 
     @property
     def theta_deg(self) -> np.ndarray:
@@ -235,7 +247,7 @@ class SwingResult:
         ax_m.set_ylabel("load moment M (kN m)")
         ax_m.set_xlabel("time t (s)")
         ax_m.grid(alpha=0.3)
-        modal = self.dynamics.modal_summary()
+        modal = self.model.modal_summary()
         ax_theta.set_title(title or f"Boom swing ({modal})", fontsize=9)
         return fig
 
@@ -258,17 +270,19 @@ def _check_tolerances(rtol: Any, atol: Any) -> tuple[float, Any]:
 def simulate_swing(config: RoadheaderConfig | BoomDynamics, t_span: Any, load: Any, *,
                    t_eval: Any = None, y0: Any = (0.0, 0.0), rtol: float = 1e-3,
                    atol: Any = 1e-6, max_step: float = math.inf, first_step: float | None = None,
-                   max_steps: int = 1_000_000) -> SwingResult:
+                   max_steps: int = 1_000_000, resonance_band: float | None = 0.1) -> SwingResult:
     """Integrate the boom swing ``J theta'' + c theta' + k theta = M(t)`` (Eq. 8).
 
     Parameters
     ----------
     config : RoadheaderConfig or BoomDynamics
-        Supplies J, k and c (see :class:`~roadform.config.BoomDynamics`).
+        Supplies J, k and c via :func:`~roadform.hydraulics.swing_model` (a bare
+        BoomDynamics: the paper's constant model).
     t_span : (float, float)
         Start and end time, s; the end must be later than the start.
-    load : HarmonicLoad or SampledLoad
-        External moment about the lift pivot, N m.
+    load : HarmonicLoad, SampledLoad or CuttingLoad
+        External moment about the lift pivot, N m.  A CuttingLoad is scaled by
+        the configuration's pressure scaling (``hydraulics.pressure_scales_load``).
     t_eval : array_like, optional
         Strictly increasing output times within `t_span`, s; the dense-output
         interpolant gives the state there.  Default: every accepted step.
@@ -283,6 +297,9 @@ def simulate_swing(config: RoadheaderConfig | BoomDynamics, t_span: Any, load: A
         First step, s; chosen automatically by default (SciPy's rule).
     max_steps : int
         Limit on attempted steps; :class:`~roadform.errors.StepLimitError` beyond it.
+    resonance_band : float or None
+        For a CuttingLoad, warn (:class:`~roadform.cutting.ResonanceWarning`) when a
+        forcing line lies within this fraction of f_n; None: no check.
 
     Returns
     -------
@@ -296,16 +313,13 @@ def simulate_swing(config: RoadheaderConfig | BoomDynamics, t_span: Any, load: A
         The integration failed (step size underflow, step limit, non-finite state);
         ``.t`` is the time reached.
     """
-    if isinstance(config, RoadheaderConfig):
-        dynamics = config.dynamics
-    elif isinstance(config, BoomDynamics):
-        dynamics = config
-    else:
+    if not isinstance(config, (RoadheaderConfig, BoomDynamics)):
         raise ParameterTypeError(
             f"config must be a RoadheaderConfig or BoomDynamics, got {type(config).__name__}")
     if not isinstance(load, _LOADS):
         raise ParameterTypeError(
-            f"load must be a HarmonicLoad or SampledLoad, got {type(load).__name__}")
+            f"load must be a HarmonicLoad, SampledLoad or CuttingLoad, got {type(load).__name__}")
+    model = swing_model(config)
 
     span = _float_vector("t_span", t_span, size=2)
     t0, t1 = float(span[0]), float(span[1])
@@ -334,10 +348,19 @@ def simulate_swing(config: RoadheaderConfig | BoomDynamics, t_span: Any, load: A
         if np.any(np.diff(t_eval) <= 0):
             raise ParameterError("t_eval", "not strictly increasing", "strictly increasing times")
 
+    if resonance_band is not None:
+        band = _real("resonance_band", resonance_band)
+        if not 0.0 <= band < 1.0:
+            raise ParameterError("resonance_band", resonance_band, "[0, 1) or None")
+    if isinstance(load, CuttingLoad):
+        if model.load_scale != 1.0:
+            load = replace(load, scale=load.scale * model.load_scale)
+        if resonance_band is not None:
+            warn_near_resonance(load, model.natural_frequency, band)
+
     t, y, nfev, naccept, nreject = _core.solve_swing(
-        dynamics.inertia, dynamics.rotational_damping, dynamics.rotational_stiffness, y0_v, t0, t1,
+        model.inertia, model.damping, model.stiffness, y0_v, t0, t1,
         t_eval=t_eval, rtol=rtol, atol=atol, max_step=max_step, first_step=first,
         max_steps=int(max_steps), **load._core_kwargs())
-    return SwingResult(t=t, theta=y[:, 0], theta_dot=y[:, 1], nfev=nfev,
-                       naccept=naccept, nreject=nreject, dynamics=dynamics, load=load, rtol=rtol,
-                       atol=atol)
+    return SwingResult(t=t, theta=y[:, 0], theta_dot=y[:, 1], nfev=nfev, naccept=naccept,
+                       nreject=nreject, model=model, load=load, rtol=rtol, atol=atol)

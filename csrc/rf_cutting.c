@@ -1,0 +1,144 @@
+#include "rf_cutting.h"
+
+#include <math.h>
+
+#include "rf_status.h"
+
+#define RF_PI 3.14159265358979323846264338327950288
+static const double TWO_PI = 2.0 * RF_PI;
+
+static int finite_all(size_t n, const double *v)
+{
+    for (size_t i = 0; i < n; i++)
+        if (!isfinite(v[i]))
+            return 0;
+    return 1;
+}
+
+int rf_cut_check(const rf_pick_layout *L, const rf_cut_state *S)
+{
+    const size_t n = L->n_picks;
+    if (n > 0 && (!L->axial || !L->radius || !L->phase0 || !L->skew || !L->per_track || !L->width))
+        return RF_ERR_BAD_INPUT;
+    if (!finite_all(n, L->axial) || !finite_all(n, L->radius) || !finite_all(n, L->phase0) ||
+        !finite_all(n, L->skew) || !finite_all(n, L->per_track) || !finite_all(n, L->width))
+        return RF_ERR_BAD_INPUT;
+    for (size_t i = 0; i < n; i++)
+        if (!(L->axial[i] <= 0.0) || !(L->radius[i] > 0.0) || !(L->per_track[i] >= 1.0) ||
+            !(L->width[i] >= 0.0))
+            return RF_ERR_BAD_INPUT;
+    if (!(S->omega > 0.0) || !isfinite(S->omega) || (S->rotation != 1.0 && S->rotation != -1.0) ||
+        !(S->speed >= 0.0) || !isfinite(S->speed) || !isfinite(S->motion_angle) ||
+        !(S->sump_depth >= 0.0) || !isfinite(S->sump_depth) || !(S->k_y >= 0.0) ||
+        !isfinite(S->k_y) || !isfinite(S->scale) || !(S->hetero_sigma >= 0.0) ||
+        !isfinite(S->hetero_sigma))
+        return RF_ERR_BAD_INPUT;
+    if (!(S->law_k >= 0.0) || !isfinite(S->law_k) || !(S->law_p > 0.0) || !isfinite(S->law_p) ||
+        !(S->law_q >= 0.0) || !isfinite(S->law_q))
+        return RF_ERR_BAD_INPUT;
+    return RF_OK;
+}
+
+/* x^e with the exponents the built-in laws use done by multiplication */
+static double power(double x, double e)
+{
+    if (e == 1.0)
+        return x;
+    if (e == 2.0)
+        return x * x;
+    if (e == 0.0)
+        return 1.0;
+    return pow(x, e);
+}
+
+double rf_pick_cutting_force(const rf_cut_state *S, double h, double w)
+{
+    return S->law_k * power(h, S->law_p) * power(w, S->law_q);
+}
+
+/* splitmix64 (Steele, Lea & Flood 2014): a counter-based generator, so a
+ * chip's factor depends only on (seed, pick, chip) and any time can be
+ * evaluated in any order, as an ODE right-hand side needs. */
+static uint64_t splitmix64(uint64_t x)
+{
+    x += 0x9E3779B97F4A7C15ULL;
+    x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ULL;
+    x = (x ^ (x >> 27)) * 0x94D049BB133111EBULL;
+    return x ^ (x >> 31);
+}
+
+double rf_hetero_factor(uint64_t seed, uint64_t pick, int64_t chip, double sigma)
+{
+    if (sigma == 0.0)
+        return 1.0;
+    uint64_t key = splitmix64(seed ^ splitmix64(pick ^ splitmix64((uint64_t)chip)));
+    uint64_t a = splitmix64(key), b = splitmix64(key ^ 0xD1B54A32D192ED03ULL);
+    double u1 = ((double)(a >> 11) + 1.0) * 0x1.0p-53; /* (0, 1] */
+    double u2 = (double)(b >> 11) * 0x1.0p-53;         /* [0, 1) */
+    double z = sqrt(-2.0 * log(u1)) * cos(TWO_PI * u2); /* Box-Muller */
+    return exp(sigma * z - 0.5 * sigma * sigma);
+}
+
+void rf_cut_force_at(const rf_pick_layout *L, const rf_cut_state *S, double t, rf_cut_force *out)
+{
+    const double turn = S->rotation * S->omega * t;
+    const double h_scale = TWO_PI * S->speed / S->omega;
+    double fs = 0.0, fl = 0.0, fa = 0.0, torque = 0.0;
+    int engaged = 0;
+    for (size_t i = 0; i < L->n_picks; i++) {
+        if (-L->axial[i] > S->sump_depth)
+            continue;
+        double phi = L->phase0[i] + turn;
+        double rel = phi - S->motion_angle;
+        double c_rel = cos(rel);
+        if (!(c_rel > 0.0))
+            continue;
+        double h = h_scale / L->per_track[i] * c_rel;
+        double Z = rf_pick_cutting_force(S, h, L->width[i]);
+        if (S->hetero_sigma > 0.0) {
+            /* chip number: counts entries into the engaged half, constant over one chip */
+            double u = S->rotation * rel + 0.5 * RF_PI;
+            Z *= rf_hetero_factor(S->seed, (uint64_t)i, (int64_t)floor(u / TWO_PI),
+                                  S->hetero_sigma);
+        }
+        Z *= S->scale;
+        double Y = S->k_y * Z;
+        double cb = cos(L->skew[i]), sb = sin(L->skew[i]);
+        double cp = cos(phi), sp = sin(phi);
+        /* -Z along the tangential velocity rotation*(-sin phi, cos phi), -Y cos(beta) radially */
+        fs += S->rotation * Z * sp - Y * cb * cp;
+        fl += -S->rotation * Z * cp - Y * cb * sp;
+        fa += -Y * sb;
+        torque += Z * L->radius[i];
+        engaged++;
+    }
+    out->f_slew = fs;
+    out->f_lift = fl;
+    out->f_axial = fa;
+    out->torque = torque;
+    out->n_engaged = engaged;
+}
+
+int rf_cut_forces(const rf_pick_layout *L, const rf_cut_state *S, size_t n,
+                  const double *restrict t, double *restrict f_slew, double *restrict f_lift,
+                  double *restrict f_axial, double *restrict torque, double *restrict n_engaged)
+{
+    int status = rf_cut_check(L, S);
+    if (status != RF_OK)
+        return status;
+    for (size_t k = 0; k < n; k++) {
+        rf_cut_force F;
+        rf_cut_force_at(L, S, t[k], &F);
+        if (f_slew)
+            f_slew[k] = F.f_slew;
+        if (f_lift)
+            f_lift[k] = F.f_lift;
+        if (f_axial)
+            f_axial[k] = F.f_axial;
+        if (torque)
+            torque[k] = F.torque;
+        if (n_engaged)
+            n_engaged[k] = F.n_engaged;
+    }
+    return RF_OK;
+}

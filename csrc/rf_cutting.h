@@ -1,0 +1,79 @@
+/*
+ * Cutting load of the rotating head (MODEL.md sec. 6, paper Eq. 1).
+ *
+ * Head frame: e1 = column 1 of R (lift-joint axis, the slew direction),
+ * e3 = column 3 (the boom's "up" normal), e2 = column 2 (boom axis, to the
+ * tip).  Pick i sits at axial position y4_i <= 0 (behind the tip O4) and
+ * radius r_i; its radial direction in the (e1, e3) plane is at angle
+ *     phi_i(t) = phi0_i + rotation * omega * t      (from e1 towards e3).
+ * The head moves over the face with speed v in direction chi (chi = 0 along
+ * +e1: slewing; chi = pi/2 along +e3: lifting).  A pick is engaged while
+ * cos(phi_i - chi) > 0 and -y4_i <= sump depth; its chip is the crescent
+ *     h_i = h_max,i cos(phi_i - chi),   h_max,i = 2 pi v / (omega m_i)
+ * (= 60 v / (n m_i) with n in rpm; m_i picks share pick i's track).
+ * The cutting force is a power law Z_i = K h_i^p w_i^q (w_i: track width),
+ * which covers the linear specific-energy law (p = q = 1) and the Evans and
+ * Goktan laws (p = 2, q = 0); Python maps named laws to (K, p, q).
+ * Forces of the rock on pick i: cutting force Z_i against the pick's
+ * tangential velocity, normal force Y_i = k_y Z_i with Y_i cos(beta_i)
+ * radially inward and Y_i sin(beta_i) backwards along the axis.  Their sums:
+ *     F_slew = F . e1,  F_lift = F . e3,  F_axial = F . e2,  T = sum Z_i r_i.
+ * With phi measured as the paper's phi_i, Eq. 1 reads F_a = F_slew,
+ * F_b = -F_lift, F_c = -F_axial (rotation = +1).
+ */
+#ifndef RF_CUTTING_H
+#define RF_CUTTING_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+typedef struct {
+    size_t n_picks;
+    const double *axial;     /* y4_i, m, <= 0 */
+    const double *radius;    /* r_i, m, > 0 */
+    const double *phase0;    /* phi0_i, rad */
+    const double *skew;      /* beta_i, rad */
+    const double *per_track; /* m_i >= 1 */
+    const double *width;     /* w_i, m: track width (chip width of the linear law) */
+} rf_pick_layout;
+
+typedef struct {
+    double omega;        /* head speed, rad/s, > 0 */
+    double rotation;     /* +1 or -1 */
+    double speed;        /* v, m/s, >= 0 */
+    double motion_angle; /* chi, rad */
+    double sump_depth;   /* m, >= 0 */
+    double law_k;        /* K, N m^-(p+q), >= 0 */
+    double law_p;        /* exponent of h, > 0 */
+    double law_q;        /* exponent of w, >= 0 */
+    double k_y;          /* Y / Z, >= 0 */
+    double scale;        /* factor on every force (pressure scaling, calibration) */
+    double hetero_sigma; /* sigma of the log-normal factor per pick and chip; 0 = off */
+    uint64_t seed;
+} rf_cut_state;
+
+typedef struct {
+    double f_slew, f_lift, f_axial; /* N */
+    double torque;                  /* N m, resisting the rotation */
+    int n_engaged;
+} rf_cut_force;
+
+/* Check layout and state (finite, in range); RF_OK or RF_ERR_BAD_INPUT. */
+int rf_cut_check(const rf_pick_layout *layout, const rf_cut_state *state);
+
+/* Cutting force Z of one pick for chip thickness h >= 0 and width w. */
+double rf_pick_cutting_force(const rf_cut_state *state, double h, double w);
+
+/* Mean-one log-normal factor of pick i on its chip number k (deterministic in seed). */
+double rf_hetero_factor(uint64_t seed, uint64_t pick, int64_t chip, double sigma);
+
+/* Resultant at time t (no checks: call rf_cut_check once first). */
+void rf_cut_force_at(const rf_pick_layout *layout, const rf_cut_state *state, double t,
+                     rf_cut_force *out);
+
+/* Resultants at n times into the arrays (each n long; any may be NULL). */
+int rf_cut_forces(const rf_pick_layout *layout, const rf_cut_state *state, size_t n,
+                  const double *restrict t, double *restrict f_slew, double *restrict f_lift,
+                  double *restrict f_axial, double *restrict torque, double *restrict n_engaged);
+
+#endif /* RF_CUTTING_H */

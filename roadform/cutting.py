@@ -1,0 +1,489 @@
+"""Cutting load of the rotating head: picks, crescent chips, pick-force laws (MODEL.md sec. 6).
+
+The load is evaluated in C (``csrc/rf_cutting.c``) inside the swing ODE's
+right-hand side; this module holds its Python description:
+
+* pick-force laws (:class:`LinearLaw`, :class:`EvansLaw`, :class:`GoktanLaw`,
+  or any subclass of :class:`ForceLaw` that gives a power law
+  ``Z = K h^p w^q``),
+* :class:`CuttingLoad`: layout, operating state, material, lever arms; its
+  :meth:`~CuttingLoad.forces` gives the resultant time series
+  (:class:`CutForces`), its :meth:`~CuttingLoad.moment` the moment of Eq. 8,
+* :func:`forcing_lines` and :class:`ResonanceWarning` for forcing near f_n,
+* :func:`calibrate_swing_range`: the load calibration that reproduces the
+  paper's swing range (MODEL.md sec. 6).
+
+Sign conventions (head frame e1 = slew direction, e3 = the boom's up normal,
+e2 = boom axis): ``f_lift`` is the rock's force on the head along e3
+(positive up), ``f_slew`` along e1, ``f_axial`` along e2 (negative: pushes
+the head back); the moment is ``M = b f_axial + l f_lift``.  With the pick
+angle measured as the paper's phi_i, Eq. 1 is ``F_a = f_slew``,
+``F_b = -f_lift``, ``F_c = -f_axial``.
+"""
+
+from __future__ import annotations
+
+import abc
+import math
+import numbers
+import warnings
+from dataclasses import dataclass, replace
+from functools import cached_property
+from typing import Any
+
+import numpy as np
+
+from . import _core
+from .config import Material, RoadheaderConfig
+from .errors import ParameterError, ParameterTypeError
+from .picks import PickLayout
+
+__all__ = ["ForceLaw", "LinearLaw", "EvansLaw", "GoktanLaw", "RoxboroughLiuLaw", "law_from_material", "CuttingLoad",
+           "CutForces", "ResonanceWarning", "forcing_lines", "LoadCalibration",
+           "calibrate_swing_range"]
+
+
+def _positive(name: str, value: Any, *, allow_zero: bool = False) -> float:
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise ParameterTypeError(f"{name} must be a real number, got {value!r}")
+    value = float(value)
+    if not math.isfinite(value) or value < 0 or (value == 0 and not allow_zero):
+        raise ParameterError(name, value, "[0, inf)" if allow_zero else "(0, inf)")
+    return value
+
+
+# ---------------------------------------------------------------- force laws
+
+class ForceLaw(abc.ABC):
+    """A pick-force law ``Z = K h^p w^q`` (cutting force Z in N, chip thickness h and width w in m).
+
+    Subclasses implement :meth:`power_law`; the C core evaluates the power law,
+    so a new law plugs in without Python in the ODE loop.
+    """
+
+    name = "custom"
+
+    @abc.abstractmethod
+    def power_law(self) -> tuple[float, float, float]:
+        """(K, p, q) of ``Z = K h^p w^q`` in SI units."""
+
+    def cutting_force(self, h: Any, w: Any = 1.0) -> np.ndarray:
+        """Cutting force Z (N) for chip thickness `h` (m) and width `w` (m), in NumPy."""
+        k, p, q = self.power_law()
+        return k * np.asarray(h, float) ** p * np.asarray(w, float) ** q
+
+    def __repr__(self) -> str:
+        k, p, q = self.power_law()
+        return f"{type(self).__name__}(Z = {k:.4g} h^{p:g} w^{q:g})"
+
+
+@dataclass(frozen=True, repr=False)
+class LinearLaw(ForceLaw):
+    """Linear specific-energy law ``Z = k_c h w`` (k_c in J/m^3 = Pa)."""
+
+    specific_energy: float
+    name = "linear"
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "specific_energy",
+                           _positive("LinearLaw.specific_energy", self.specific_energy, allow_zero=True))
+
+    def power_law(self) -> tuple[float, float, float]:
+        return self.specific_energy, 1.0, 1.0
+
+
+@dataclass(frozen=True, repr=False)
+class EvansLaw(ForceLaw):
+    """Evans (1984) for point-attack picks: ``Z = 16 pi sigma_t^2 h^2 / (sigma_c cos^2(theta/2))``.
+
+    Evans, I. (1984), A theory of the cutting force for point-attack picks,
+    Int. J. Mining Engineering 2, 63-71; sigma_t tensile and sigma_c
+    compressive strength (Pa), theta the tip angle (rad).
+    """
+
+    tensile_strength: float
+    compressive_strength: float
+    tip_angle: float
+    name = "evans"
+
+    def __post_init__(self) -> None:
+        _positive("EvansLaw.tensile_strength", self.tensile_strength, allow_zero=True)
+        _positive("EvansLaw.compressive_strength", self.compressive_strength)
+        if not 0.0 < self.tip_angle < math.pi:
+            raise ParameterError("EvansLaw.tip_angle", self.tip_angle, "(0, pi) rad")
+
+    def power_law(self) -> tuple[float, float, float]:
+        c = math.cos(self.tip_angle / 2.0)
+        return 16.0 * math.pi * self.tensile_strength**2 / (self.compressive_strength * c * c), 2.0, 0.0
+
+
+@dataclass(frozen=True, repr=False)
+class GoktanLaw(ForceLaw):
+    """Goktan (1997): ``Z = 4 pi sigma_t h^2 sin^2(theta/2 + psi) / cos(theta/2 + psi)``.
+
+    Goktan, R. M. (1997), A suggested improvement on Evans' cutting theory for
+    conical bits, Proc. 4th Int. Symp. Mine Mechanization and Automation;
+    psi is the rake angle (rad), ``theta/2 + psi`` must lie in (0, pi/2).
+    """
+
+    tensile_strength: float
+    tip_angle: float
+    rake_angle: float = 0.0
+    name = "goktan"
+
+    def __post_init__(self) -> None:
+        _positive("GoktanLaw.tensile_strength", self.tensile_strength, allow_zero=True)
+        half = self.tip_angle / 2.0 + self.rake_angle
+        if not 0.0 < half < math.pi / 2:
+            raise ParameterError("GoktanLaw tip_angle/2 + rake_angle", half, "(0, pi/2) rad")
+
+    def power_law(self) -> tuple[float, float, float]:
+        a = self.tip_angle / 2.0 + self.rake_angle
+        return 4.0 * math.pi * self.tensile_strength * math.sin(a) ** 2 / math.cos(a), 2.0, 0.0
+
+
+@dataclass(frozen=True, repr=False)
+class RoxboroughLiuLaw(ForceLaw):
+    """Roxborough & Liu (1995) modification of Evans's law with pick-rock friction:
+
+    ``Z = 16 pi sigma_t^2 sigma_c h^2 / (2 sigma_t + sigma_c cos(theta/2) / (1 + tan(psi)/tan(theta/2)))^2``
+
+    with psi the friction angle.  For ``psi = 0`` and ``sigma_t << sigma_c`` it
+    reduces to :class:`EvansLaw` (tested).  Written from the literature
+    without the paper at hand (Roxborough, F. F. & Liu, Z. C., 1995,
+    Theoretical considerations on pick shape in rock and coal cutting, Proc.
+    6th Underground Operators' Conf., Kalgoorlie): check before relying on it.
+    """
+
+    tensile_strength: float
+    compressive_strength: float
+    tip_angle: float
+    friction_angle: float = 0.0
+    name = "roxborough-liu"
+
+    def __post_init__(self) -> None:
+        _positive("RoxboroughLiuLaw.tensile_strength", self.tensile_strength, allow_zero=True)
+        _positive("RoxboroughLiuLaw.compressive_strength", self.compressive_strength)
+        if not 0.0 < self.tip_angle < math.pi:
+            raise ParameterError("RoxboroughLiuLaw.tip_angle", self.tip_angle, "(0, pi) rad")
+        if not 0.0 <= self.friction_angle < math.pi / 2:
+            raise ParameterError("RoxboroughLiuLaw.friction_angle", self.friction_angle, "[0, pi/2) rad")
+
+    def power_law(self) -> tuple[float, float, float]:
+        st, sc, half = self.tensile_strength, self.compressive_strength, self.tip_angle / 2.0
+        den = 2.0 * st + sc * math.cos(half) / (1.0 + math.tan(self.friction_angle) / math.tan(half))
+        return 16.0 * math.pi * st * st * sc / (den * den), 2.0, 0.0
+
+
+def law_from_material(material: Material) -> ForceLaw:
+    """The force law a :class:`~roadform.config.Material` section names."""
+    if material.law == "linear":
+        return LinearLaw(material.specific_energy)
+    if material.law == "evans":
+        return EvansLaw(material.tensile_strength, material.compressive_strength, material.tip_angle)
+    return GoktanLaw(material.tensile_strength, material.tip_angle, material.rake_angle)
+
+
+# ---------------------------------------------------------------- the load
+
+class ResonanceWarning(UserWarning):
+    """A forcing line of the cutting load lies near the swing's natural frequency."""
+
+
+@dataclass(frozen=True, eq=False)
+class CutForces:
+    """Resultant pick forces over time (SI units, head frame; see the module docstring).
+
+    Attributes
+    ----------
+    t : ndarray
+        Times, s.
+    f_slew, f_lift, f_axial : ndarray
+        Components of the rock's force on the head, N.
+    torque : ndarray
+        Torque resisting the head's rotation, N m.
+    n_engaged : ndarray
+        Number of picks in the rock.
+    moment : ndarray
+        Moment about the lift pivot, ``M = b f_axial + l f_lift`` (after any
+        calibration), N m.
+    head_speed : float
+        rad/s, for the power.
+    """
+
+    t: np.ndarray
+    f_slew: np.ndarray
+    f_lift: np.ndarray
+    f_axial: np.ndarray
+    torque: np.ndarray
+    n_engaged: np.ndarray
+    moment: np.ndarray
+    head_speed: float
+
+    @property
+    def power(self) -> np.ndarray:
+        """Cutting power ``T omega``, W."""
+        return self.torque * self.head_speed
+
+    def __repr__(self) -> str:
+        return (f"CutForces({self.t.size} times, mean f_lift {self.f_lift.mean() / 1e3:.3g} kN, "
+                f"f_slew {self.f_slew.mean() / 1e3:.3g} kN, f_axial {self.f_axial.mean() / 1e3:.3g} kN, "
+                f"torque {self.torque.mean() / 1e3:.3g} kN m, power {self.power.mean() / 1e3:.3g} kW, "
+                f"{self.n_engaged.mean():.1f} picks engaged)")
+
+    def plot(self, axes=None, title: str | None = None):
+        """Force components (kN) and torque (kN m) against time; returns the figure."""
+        from ._plotting import pyplot
+
+        plt = pyplot()
+        if axes is None:
+            fig, axes = plt.subplots(2, 1, sharex=True, figsize=(8, 5.5), constrained_layout=True)
+        else:
+            fig = axes[0].figure
+        for data, label in ((self.f_lift, "f_lift (up)"), (self.f_slew, "f_slew"),
+                            (self.f_axial, "f_axial")):
+            axes[0].plot(self.t, data / 1e3, lw=0.8, label=label)
+        axes[0].set_ylabel("force on the head (kN)")
+        axes[0].legend(fontsize=8, ncol=3)
+        axes[1].plot(self.t, self.torque / 1e3, lw=0.8, color="C3")
+        axes[1].set_ylabel("head torque (kN m)")
+        axes[1].set_xlabel("time t (s)")
+        for ax in axes:
+            ax.grid(alpha=0.3)
+        axes[0].set_title(title or "Cutting load of the pick model", fontsize=9)
+        return fig
+
+
+@dataclass(frozen=True, eq=False)
+class CuttingLoad:
+    """The pick model's load on the boom, evaluated in C.
+
+    Parameters
+    ----------
+    layout : PickLayout
+        The picks.
+    law : ForceLaw
+        Pick-force law.
+    head_speed : float
+        Rotational speed of the head, rad/s (> 0).
+    sweep_speed : float
+        Speed of the head over the face, m/s (>= 0).
+    motion_angle : float
+        Direction of that motion in the head cross-section, rad (0: slewing
+        towards +e1, pi/2: lifting).
+    sump_depth : float
+        Axial depth of the head in the rock, m; picks further back are idle.
+    normal_ratio : float
+        k_y = Y/Z.
+    boom_length, axial_arm : float
+        Lever arms l and b of Eq. 8, m.
+    rotation : {+1, -1}
+        Sense of rotation (phi increasing or decreasing).
+    heterogeneity : float
+        sigma of a mean-one log-normal factor per pick and chip (0: off).
+    seed : int
+        Seed of that factor (reproducible; a different seed, different loads).
+    scale : float
+        Factor on every force (the pressure scaling of the hydraulics section).
+    moment_offset, moment_gain : float
+        Calibration of the moment, ``M = offset + gain (b f_axial + l f_lift)``
+        (physical: 0 and 1); see :func:`calibrate_swing_range`.
+    """
+
+    layout: PickLayout
+    law: ForceLaw
+    head_speed: float
+    sweep_speed: float
+    motion_angle: float
+    sump_depth: float
+    normal_ratio: float
+    boom_length: float
+    axial_arm: float
+    rotation: int = 1
+    heterogeneity: float = 0.0
+    seed: int = 0
+    scale: float = 1.0
+    moment_offset: float = 0.0
+    moment_gain: float = 1.0
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.layout, PickLayout):
+            raise ParameterTypeError(f"CuttingLoad.layout must be a PickLayout, got {type(self.layout).__name__}")
+        if not isinstance(self.law, ForceLaw):
+            raise ParameterTypeError(f"CuttingLoad.law must be a ForceLaw, got {type(self.law).__name__}")
+        _positive("CuttingLoad.head_speed", self.head_speed)
+        for name in ("sweep_speed", "sump_depth", "normal_ratio", "boom_length", "axial_arm",
+                     "heterogeneity", "scale"):
+            _positive(f"CuttingLoad.{name}", getattr(self, name), allow_zero=True)
+        for name in ("motion_angle", "moment_offset", "moment_gain"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, numbers.Real) or not math.isfinite(value):
+                raise ParameterError(f"CuttingLoad.{name}", value, "a finite number")
+        if self.rotation not in (1, -1) or isinstance(self.rotation, bool):
+            raise ParameterError("CuttingLoad.rotation", self.rotation, "+1 or -1")
+        if isinstance(self.seed, bool) or not isinstance(self.seed, numbers.Integral) or not 0 <= self.seed < 2**64:
+            raise ParameterError("CuttingLoad.seed", self.seed, "an integer in [0, 2**64)")
+        k, p, q = self.law.power_law()
+        if not (math.isfinite(k) and k >= 0 and math.isfinite(p) and p > 0 and math.isfinite(q) and q >= 0):
+            raise ParameterError(f"{type(self.law).__name__}.power_law()", (k, p, q),
+                                 "K >= 0, p > 0, q >= 0, all finite")
+
+    @classmethod
+    def from_config(cls, config: RoadheaderConfig, *, layout: PickLayout | None = None,
+                    law: ForceLaw | None = None, **changes: Any) -> "CuttingLoad":
+        """The load of a configuration's cutting, material, picks and dynamics sections.
+
+        At the reference pressure: :func:`~roadform.swing.simulate_swing` applies
+        the hydraulics section's pressure scaling (``pressure_scales_load``).
+        `changes` override any field.
+        """
+        if not isinstance(config, RoadheaderConfig):
+            raise ParameterTypeError(f"config must be a RoadheaderConfig, got {type(config).__name__}")
+        cut, mat = config.cutting, config.material
+        load = cls(layout=PickLayout.from_config(config) if layout is None else layout,
+                   law=law_from_material(mat) if law is None else law,
+                   head_speed=cut.head_speed, sweep_speed=cut.sweep_speed,
+                   motion_angle=cut.motion_angle, sump_depth=cut.sump_depth,
+                   normal_ratio=mat.normal_ratio, boom_length=config.dynamics.boom_length,
+                   axial_arm=config.dynamics.axial_arm, rotation=-1 if cut.reverse_rotation else 1,
+                   heterogeneity=mat.heterogeneity, seed=mat.seed)
+        return replace(load, **changes) if changes else load
+
+    @property
+    def rotation_frequency(self) -> float:
+        """Head rotation frequency, Hz."""
+        return self.head_speed / (2.0 * math.pi)
+
+    def _cut_tuple(self) -> tuple:
+        k, p, q = self.law.power_law()
+        return (self.head_speed, float(self.rotation), self.sweep_speed, self.motion_angle,
+                self.sump_depth, k, p, q, self.normal_ratio, self.scale, self.heterogeneity,
+                int(self.seed))
+
+    def _core_kwargs(self) -> dict[str, Any]:
+        return {"layout": self.layout._core_tuple(), "cut": self._cut_tuple(),
+                "boom_length": self.boom_length, "axial_arm": self.axial_arm,
+                "moment_offset": self.moment_offset, "moment_gain": self.moment_gain}
+
+    def _check_span(self, t0: float, t1: float) -> None:
+        """Defined for all t."""
+
+    def moment(self, t: Any) -> np.ndarray:
+        """Moment about the lift pivot (N m) at times `t` (s), by the C code of the solver."""
+        t = np.asarray(t, dtype=np.float64)
+        return _core.load_moment(t.ravel(), **self._core_kwargs()).reshape(t.shape)
+
+    def forces(self, t: Any) -> CutForces:
+        """Resultant forces, torque and engaged picks at times `t` (s)."""
+        t = np.array(t, dtype=np.float64, ndmin=1)
+        if t.ndim != 1 or not np.all(np.isfinite(t)):
+            raise ParameterError("t", "not a finite 1-D array", "finite times (s), 1-D")
+        fs, fl, fa, torque, n = _core.cut_forces(t, self.layout._core_tuple(), self._cut_tuple())
+        moment = self.moment_offset + self.moment_gain * (self.axial_arm * fa + self.boom_length * fl)
+        return CutForces(t, fs, fl, fa, torque, n, moment, self.head_speed)
+
+    def __repr__(self) -> str:
+        return (f"CuttingLoad({self.layout.n_picks} picks, {self.law!r}, "
+                f"{self.head_speed * 30 / math.pi:.4g} rpm, sweep {self.sweep_speed * 60:.3g} m/min "
+                f"at {math.degrees(self.motion_angle):.4g} deg, sump {self.sump_depth * 1e3:.0f} mm"
+                + (f", calibrated M = {self.moment_offset:.4g} + {self.moment_gain:.4g} M_picks"
+                   if (self.moment_offset, self.moment_gain) != (0.0, 1.0) else "") + ")")
+
+
+def forcing_lines(load: CuttingLoad, *, rotation_harmonics: int = 3,
+                  passing_harmonics: int = 5) -> dict[str, float]:
+    """Frequencies (Hz) at which the cutting load forces the boom.
+
+    The head rotation ``f_r`` and its harmonics, and the pick-passing
+    frequency ``starts * f_r`` (the layout's symmetry order) and its harmonics.
+    """
+    f_r = load.rotation_frequency
+    lines = {f"rotation x{k}": k * f_r for k in range(1, rotation_harmonics + 1)}
+    starts = load.layout.starts
+    lines.update({f"pick passing x{j} ({starts} lines)": j * starts * f_r
+                  for j in range(1, passing_harmonics + 1)})
+    return lines
+
+
+def near_resonance(load: CuttingLoad, natural_frequency: float, band: float) -> dict[str, float]:
+    """Forcing lines within ``band * f_n`` of the natural frequency."""
+    return {name: f for name, f in forcing_lines(load).items()
+            if abs(f - natural_frequency) <= band * natural_frequency}
+
+
+def warn_near_resonance(load: CuttingLoad, natural_frequency: float, band: float) -> None:
+    """Emit a :class:`ResonanceWarning` for each forcing line near f_n."""
+    for name, f in near_resonance(load, natural_frequency, band).items():
+        warnings.warn(f"forcing line '{name}' at {f:.3f} Hz lies within {band:.0%} of the swing's "
+                      f"natural frequency {natural_frequency:.3f} Hz (the model is nearly undamped)",
+                      ResonanceWarning, stacklevel=3)
+
+
+# ---------------------------------------------------------------- calibration
+
+@dataclass(frozen=True)
+class LoadCalibration:
+    """``M = offset + gain * M_picks``: reproduces a target swing range (calibration, not physics).
+
+    Attributes
+    ----------
+    offset : float
+        N m.
+    gain : float
+        Dimensionless.
+    target_deg : (float, float)
+        Swing range it was fitted to, deg (min, max).
+    duration : float
+        Simulated time of the fit, s, starting from rest.
+    """
+
+    offset: float
+    gain: float
+    target_deg: tuple[float, float]
+    duration: float
+
+    def apply(self, load: CuttingLoad) -> CuttingLoad:
+        """The load with this calibration."""
+        return replace(load, moment_offset=self.offset, moment_gain=self.gain)
+
+
+def calibrate_swing_range(config: RoadheaderConfig, target_deg: tuple[float, float] = (-1.23, 4.72),
+                          *, duration: float = 5.0, load: CuttingLoad | None = None,
+                          n_output: int = 50001) -> LoadCalibration:
+    """Fit ``M = offset + gain M_picks`` so the swing from rest spans `target_deg`.
+
+    By linearity the swing is ``offset * theta_1(t) + gain * theta_p(t)``, with
+    ``theta_1`` the response to a unit moment and ``theta_p`` to the pick
+    model's moment.  The extremes of that combination are fitted by iterating
+    a 2x2 solve at the current arg-max and arg-min.  The defaults give the
+    paper's +4.72 / -1.23 deg (Sec. 3.2): a calibration, since the physical
+    pick forces give far smaller swings (MODEL.md sec. 6).
+    """
+    from .swing import HarmonicLoad, simulate_swing
+
+    lo, hi = (math.radians(v) for v in target_deg)
+    if not lo < 0.0 < hi:
+        raise ParameterError("target_deg", target_deg, "(min < 0 < max) deg: the swing starts at 0")
+    load = CuttingLoad.from_config(config) if load is None else load
+    t = np.linspace(0.0, duration, n_output)
+    kw = dict(t_eval=t, rtol=1e-9, atol=1e-14, resonance_band=None)
+    theta_1 = simulate_swing(config, (0.0, duration), HarmonicLoad(constant=1.0), **kw).theta
+    theta_p = simulate_swing(config, (0.0, duration), replace(load, moment_offset=0.0, moment_gain=1.0),
+                             **kw).theta
+    offset, gain = 0.0, 1.0
+    for _ in range(50):
+        theta = offset * theta_1 + gain * theta_p
+        i_max, i_min = int(np.argmax(theta)), int(np.argmin(theta))
+        a = np.array([[theta_1[i_max], theta_p[i_max]], [theta_1[i_min], theta_p[i_min]]])
+        try:
+            offset_new, gain_new = np.linalg.solve(a, [hi, lo])
+        except np.linalg.LinAlgError:
+            raise ParameterError("target_deg", target_deg, "a range the load's shape can reach") from None
+        if (offset_new, gain_new) == (offset, gain):
+            break
+        offset, gain = float(offset_new), float(gain_new)
+    theta = offset * theta_1 + gain * theta_p
+    if not (math.isclose(theta.max(), hi, rel_tol=1e-6) and math.isclose(theta.min(), lo, rel_tol=1e-6)):
+        raise ParameterError("target_deg", target_deg, "a range the load's shape can reach "
+                             f"(fit reached {np.degrees(theta.min()):.4g}..{np.degrees(theta.max()):.4g} deg)")
+    return LoadCalibration(offset=offset, gain=gain, target_deg=tuple(target_deg), duration=duration)

@@ -1,0 +1,273 @@
+"""Pick layouts: where the picks sit on the cutting head (MODEL.md sec. 6).
+
+A :class:`PickLayout` lists, for every pick, its axial position ``y4 <= 0``
+behind the tip O4, its radius, its initial circumferential angle phi0, its
+skew angle beta (between the pick's axis and the radial direction, in the
+meridian plane), how many picks share its track (``per_track``) and the track
+width.  :meth:`PickLayout.regular` places picks on helical lines along the
+head's meridian outline; :meth:`PickLayout.from_table` reads a CSV or TOML
+table.  SI units: m and rad.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import math
+import os
+import tomllib
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from .config import HeadGeometry, PickLayoutSpec, RoadheaderConfig
+from .errors import InputError, ParameterError, ParameterTypeError
+
+__all__ = ["PickLayout"]
+
+_COLUMNS = ("axial", "radius", "phase", "skew")  # required table columns (SI names)
+_TABLE_UNITS = {"axial_mm": ("axial", 1e-3), "radius_mm": ("radius", 1e-3),
+                "phase_deg": ("phase", math.pi / 180), "skew_deg": ("skew", math.pi / 180),
+                "per_track": ("per_track", 1.0), "width_mm": ("width", 1e-3)}
+#: axial positions closer than this share a track (m)
+TRACK_TOLERANCE = 1e-3
+
+
+def _vector(name: str, value: Any, n: int | None = None) -> np.ndarray:
+    try:
+        arr = np.array(value, dtype=np.float64, ndmin=1)
+    except (TypeError, ValueError):
+        raise ParameterTypeError(f"{name} must be an array of numbers, got {value!r}") from None
+    if arr.ndim != 1 or (n is not None and arr.size != n):
+        raise InputError(f"{name} must be 1-D with {n if n is not None else 'any'} elements, "
+                         f"got shape {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise ParameterError(name, "non-finite values", "finite values")
+    arr.flags.writeable = False
+    return arr
+
+
+@dataclass(frozen=True, eq=False)
+class PickLayout:
+    """Positions of the picks on the head.
+
+    Parameters
+    ----------
+    axial : array_like
+        y4 of each pick's tip, m, ``<= 0`` (behind the tip O4).
+    radius : array_like
+        Distance of each tip from the head axis, m, ``> 0``.
+    phase : array_like
+        Initial circumferential angle phi0, rad (0 along e1, the slew direction).
+    skew : array_like
+        Skew angle beta, rad: the pick's axis against the radial direction.
+    per_track : array_like, optional
+        Number of picks on each pick's track (>= 1); from the axial positions by default.
+    width : array_like, optional
+        Track width, m (chip width of the linear law); from the track spacing by default.
+    starts : int, optional
+        Order of the layout's rotational symmetry (the helical lines): the resultant
+        repeats ``starts`` times per revolution.  1 by default.
+    source : str, optional
+        Where the layout comes from (shown in the repr).
+    """
+
+    axial: np.ndarray
+    radius: np.ndarray
+    phase: np.ndarray
+    skew: np.ndarray
+    per_track: np.ndarray | None = None
+    width: np.ndarray | None = None
+    starts: int = 1
+    source: str = "custom"
+
+    def __post_init__(self) -> None:
+        axial = _vector("PickLayout.axial", self.axial)
+        n = axial.size
+        if n == 0:
+            raise ParameterError("PickLayout.axial", "empty", "at least one pick")
+        radius = _vector("PickLayout.radius", self.radius, n)
+        phase = _vector("PickLayout.phase", self.phase, n)
+        skew = _vector("PickLayout.skew", self.skew, n)
+        if np.any(axial > 0):
+            raise ParameterError("PickLayout.axial", float(axial.max()), "(-inf, 0] m (behind the tip)")
+        if np.any(radius <= 0):
+            raise ParameterError("PickLayout.radius", float(radius.min()), "(0, inf) m")
+        if np.any(np.abs(skew) > math.pi / 2 + 1e-12):  # 90 deg: a pick on a flat front face
+            raise ParameterError("PickLayout.skew", float(np.abs(skew).max()), "[-90, 90] deg")
+        per_track = (_track_counts(axial) if self.per_track is None
+                     else _vector("PickLayout.per_track", self.per_track, n))
+        if np.any(per_track < 1):
+            raise ParameterError("PickLayout.per_track", float(per_track.min()), "[1, inf)")
+        width = (_track_widths(axial, radius) if self.width is None
+                 else _vector("PickLayout.width", self.width, n))
+        if np.any(width < 0):
+            raise ParameterError("PickLayout.width", float(width.min()), "[0, inf) m")
+        if isinstance(self.starts, bool) or not isinstance(self.starts, int) or self.starts < 1:
+            raise ParameterError("PickLayout.starts", self.starts, "an integer >= 1")
+        for name, value in (("axial", axial), ("radius", radius), ("phase", phase), ("skew", skew),
+                            ("per_track", per_track), ("width", width)):
+            object.__setattr__(self, name, value)
+
+    @property
+    def n_picks(self) -> int:
+        """Number of picks."""
+        return int(self.axial.size)
+
+    def _core_tuple(self) -> tuple[np.ndarray, ...]:
+        return (self.axial, self.radius, self.phase, self.skew, self.per_track, self.width)
+
+    def __repr__(self) -> str:
+        return (f"PickLayout({self.n_picks} picks, {self.starts} start(s), axial "
+                f"{-self.axial.max() * 1e3:.0f}..{-self.axial.min() * 1e3:.0f} mm behind the tip, "
+                f"radius {self.radius.min() * 1e3:.0f}..{self.radius.max() * 1e3:.0f} mm, {self.source})")
+
+    # -- constructors -------------------------------------------------------
+    @classmethod
+    def regular(cls, head: Any, spec: PickLayoutSpec | None = None) -> "PickLayout":
+        """Picks on ``spec.starts`` helical lines along the head's meridian.
+
+        Line k carries ``spec.picks_per_line`` picks at arc lengths
+        ``first_track + j * track_spacing`` (plus ``k * track_spacing / starts``
+        if interleaved) measured along the outline from the tip, over the parts
+        of the outline whose radius does not decrease (crown and cone, not the
+        back face).  Each pick stands normal to the surface (skew = angle of
+        the surface normal to the radial direction) and its tip lies on the
+        outline.  Its angle is ``2 pi k / starts + 2 pi (-y4) / helix_lead``.
+
+        Parameters
+        ----------
+        head : HeadGeometry or roadform.head.HeadProfile
+            The head.
+        spec : PickLayoutSpec, optional
+            Layout parameters; the defaults of :class:`~roadform.config.PickLayoutSpec`.
+        """
+        from .head import Arc, HeadProfile
+
+        spec = PickLayoutSpec() if spec is None else spec
+        if not isinstance(spec, PickLayoutSpec):
+            raise ParameterTypeError(f"spec must be a PickLayoutSpec, got {type(spec).__name__}")
+        if isinstance(head, HeadGeometry):
+            profile = HeadProfile.from_geometry(head)
+        elif isinstance(head, HeadProfile):
+            profile = head
+        else:
+            raise ParameterTypeError(f"head must be a HeadGeometry or HeadProfile, got {type(head).__name__}")
+        prims = [p for p in profile.primitives if p.end[1] >= p.start[1] - 1e-12]
+        lengths = np.array([p.length for p in prims])
+        total = float(lengths.sum())
+
+        k_line = np.repeat(np.arange(spec.starts), spec.picks_per_line)
+        j_pick = np.tile(np.arange(spec.picks_per_line), spec.starts)
+        offset = k_line * spec.track_spacing / spec.starts if spec.interleave else 0.0
+        s = spec.first_track + j_pick * spec.track_spacing + offset
+        if s.max() > total * (1 + 1e-12):
+            raise ParameterError("PickLayoutSpec (first_track + track_spacing * picks)",
+                                 f"{s.max() * 1e3:.1f} mm",
+                                 f"at most the pick-bearing outline length {total * 1e3:.1f} mm")
+        ends = np.cumsum(lengths)
+        axial, radius, skew = np.empty(s.size), np.empty(s.size), np.empty(s.size)
+        for i, si in enumerate(s):
+            idx = min(int(np.searchsorted(ends, si)), len(prims) - 1)
+            local = si - (ends[idx] - lengths[idx])
+            p = prims[idx]
+            if isinstance(p, Arc):
+                ang = p.start_angle + local / p.radius
+                ny, nz = math.cos(ang), math.sin(ang)  # outward normal of a ccw arc
+                axial[i] = p.center[0] + p.radius * ny
+                radius[i] = p.center[1] + p.radius * nz
+            else:
+                (y0, z0), (y1, z1) = p.start, p.end
+                f = local / p.length
+                axial[i], radius[i] = y0 + f * (y1 - y0), z0 + f * (z1 - z0)
+                ny, nz = (z1 - z0) / p.length, -(y1 - y0) / p.length  # outward normal
+            skew[i] = math.atan2(ny, nz)
+        radius = np.maximum(radius, 1e-6)  # a pick exactly at the tip still has a radius
+        axial = np.minimum(axial, 0.0)
+        phase = 2 * math.pi * k_line / spec.starts + 2 * math.pi * (-axial) / spec.helix_lead
+        shared = spec.starts > 1 and not spec.interleave
+        per_track = np.full(s.size, float(spec.starts if shared else 1))
+        width = np.full(s.size, spec.track_spacing if shared or spec.starts == 1
+                        else spec.track_spacing / spec.starts)
+        return cls(axial, radius, phase, skew, per_track, width, starts=spec.starts,
+                   source=f"regular: {spec.starts} x {spec.picks_per_line} picks")
+
+    @classmethod
+    def from_config(cls, config: RoadheaderConfig) -> "PickLayout":
+        """The regular layout of ``config.picks`` on ``config.head``."""
+        return cls.regular(config.head, config.picks)
+
+    @classmethod
+    def from_table(cls, source: str | os.PathLike, *, starts: int = 1) -> "PickLayout":
+        """Read a table of picks from a CSV or TOML file.
+
+        Columns (CSV header, or keys of each ``[[pick]]`` table in TOML):
+        ``axial_mm, radius_mm, phase_deg, skew_deg`` and optionally
+        ``per_track, width_mm``.
+        """
+        path = os.fspath(source)
+        with open(path, "rb") as fh:
+            raw = fh.read().decode("utf-8")
+        if path.endswith(".toml"):
+            try:
+                rows = tomllib.loads(raw).get("pick", [])
+            except tomllib.TOMLDecodeError as exc:
+                raise ParameterError(path, "invalid TOML", f"valid TOML ({exc})") from None
+        else:
+            rows = list(csv.DictReader(io.StringIO(raw)))
+        if not rows:
+            raise ParameterError(path, "no picks", "at least one row / [[pick]] table")
+        cols: dict[str, list[float]] = {}
+        for r, row in enumerate(rows):
+            unknown = set(row) - set(_TABLE_UNITS)
+            if unknown:
+                raise ParameterError(f"{path} row {r + 1} column {sorted(unknown)[0]!r}", row,
+                                     "columns " + ", ".join(_TABLE_UNITS))
+            for key, value in row.items():
+                try:
+                    cols.setdefault(key, []).append(float(value))
+                except (TypeError, ValueError):
+                    raise ParameterError(f"{path} row {r + 1} {key}", value, "a number") from None
+        for key in ("axial_mm", "radius_mm", "phase_deg", "skew_deg"):
+            if len(cols.get(key, [])) != len(rows):
+                raise ParameterError(f"{path} column {key!r}", "missing", "given for every pick")
+        values = {_TABLE_UNITS[k][0]: np.array(v) * _TABLE_UNITS[k][1] for k, v in cols.items()}
+        return cls(starts=starts, source=os.path.basename(path), **values)
+
+    def to_csv(self, path: str | os.PathLike) -> None:
+        """Write the layout as a CSV table that :meth:`from_table` reads."""
+        with open(path, "w", newline="", encoding="utf-8") as fh:
+            writer = csv.writer(fh)
+            writer.writerow(list(_TABLE_UNITS))
+            for row in zip(self.axial * 1e3, self.radius * 1e3, np.degrees(self.phase),
+                           np.degrees(self.skew), self.per_track, self.width * 1e3):
+                writer.writerow([repr(float(v)) for v in row])
+
+
+def _track_counts(axial: np.ndarray) -> np.ndarray:
+    """Picks on each pick's track: those within TRACK_TOLERANCE in axial position."""
+    diff = np.abs(axial[:, None] - axial[None, :])
+    return (diff <= TRACK_TOLERANCE).sum(axis=1).astype(float)
+
+
+def _track_widths(axial: np.ndarray, radius: np.ndarray) -> np.ndarray:
+    """Half the meridian distance to the neighbouring tracks (one neighbour at the ends)."""
+    order = np.argsort(-axial, kind="stable")
+    tracks: list[list[int]] = []
+    for i in order:
+        if tracks and abs(axial[tracks[-1][0]] - axial[i]) <= TRACK_TOLERANCE:
+            tracks[-1].append(int(i))
+        else:
+            tracks.append([int(i)])
+    centre = np.array([[axial[t].mean(), radius[t].mean()] for t in tracks])
+    width = np.empty(axial.size)
+    if len(tracks) == 1:
+        width[:] = 0.0
+        return width
+    gaps = np.hypot(*np.diff(centre, axis=0).T)
+    for k, members in enumerate(tracks):
+        near = [gaps[k - 1]] if k > 0 else []
+        near += [gaps[k]] if k < len(gaps) else []
+        width[members] = np.mean(near)
+    return width
