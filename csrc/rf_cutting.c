@@ -1,6 +1,7 @@
 #include "rf_cutting.h"
 
 #include <math.h>
+#include <stdlib.h>
 
 #include "rf_status.h"
 
@@ -79,32 +80,83 @@ double rf_hetero_factor(uint64_t seed, uint64_t pick, int64_t chip, double sigma
     return exp(sigma * z - 0.5 * sigma * sigma);
 }
 
-void rf_cut_force_at(const rf_pick_layout *L, const rf_cut_state *S, double t, rf_cut_force *out)
+int rf_cut_cache_init(rf_cut_cache *C, const rf_pick_layout *L, const rf_cut_state *S)
+{
+    const size_t n = L->n_picks;
+    C->n = n;
+    C->cos_phase0 = NULL;
+    C->chip = NULL;
+    C->cos_chi = cos(S->motion_angle);
+    C->sin_chi = sin(S->motion_angle);
+    if (n == 0)
+        return RF_OK;
+    if (n > ((size_t)-1) / (5 * sizeof(double)))
+        return RF_ERR_NOMEM;
+    double *block = malloc(5 * n * sizeof(double));
+    int64_t *chip = malloc(n * sizeof(int64_t));
+    if (!block || !chip) {
+        free(block);
+        free(chip);
+        return RF_ERR_NOMEM;
+    }
+    C->cos_phase0 = block;
+    C->sin_phase0 = block + n;
+    C->cos_skew = block + 2 * n;
+    C->sin_skew = block + 3 * n;
+    C->factor = block + 4 * n;
+    C->chip = chip;
+    for (size_t i = 0; i < n; i++) {
+        C->cos_phase0[i] = cos(L->phase0[i]);
+        C->sin_phase0[i] = sin(L->phase0[i]);
+        C->cos_skew[i] = cos(L->skew[i]);
+        C->sin_skew[i] = sin(L->skew[i]);
+        C->factor[i] = 1.0;
+        C->chip[i] = INT64_MIN; /* no chip yet */
+    }
+    return RF_OK;
+}
+
+void rf_cut_cache_free(rf_cut_cache *C)
+{
+    free(C->cos_phase0); /* the block */
+    free(C->chip);
+    C->cos_phase0 = NULL;
+    C->chip = NULL;
+    C->n = 0;
+}
+
+void rf_cut_force_at(const rf_pick_layout *L, const rf_cut_state *S, rf_cut_cache *C, double t,
+                     rf_cut_force *out)
 {
     const double turn = S->rotation * S->omega * t;
+    const double ct = cos(turn), st = sin(turn);
     const double h_scale = TWO_PI * S->speed / S->omega;
     double fs = 0.0, fl = 0.0, fa = 0.0, torque = 0.0;
     int engaged = 0;
     for (size_t i = 0; i < L->n_picks; i++) {
         if (-L->axial[i] > S->sump_depth)
             continue;
-        double phi = L->phase0[i] + turn;
-        double rel = phi - S->motion_angle;
-        double c_rel = cos(rel);
+        /* phi = phase0 + turn by the angle-addition formulas */
+        double cp = C->cos_phase0[i] * ct - C->sin_phase0[i] * st;
+        double sp = C->sin_phase0[i] * ct + C->cos_phase0[i] * st;
+        double c_rel = cp * C->cos_chi + sp * C->sin_chi; /* cos(phi - chi) */
         if (!(c_rel > 0.0))
             continue;
         double h = h_scale / L->per_track[i] * c_rel;
         double Z = rf_pick_cutting_force(S, h, L->width[i]);
         if (S->hetero_sigma > 0.0) {
             /* chip number: counts entries into the engaged half, constant over one chip */
-            double u = S->rotation * rel + 0.5 * RF_PI;
-            Z *= rf_hetero_factor(S->seed, (uint64_t)i, (int64_t)floor(u / TWO_PI),
-                                  S->hetero_sigma);
+            double rel = L->phase0[i] + turn - S->motion_angle;
+            int64_t chip = (int64_t)floor((S->rotation * rel + 0.5 * RF_PI) / TWO_PI);
+            if (chip != C->chip[i]) {
+                C->chip[i] = chip;
+                C->factor[i] = rf_hetero_factor(S->seed, (uint64_t)i, chip, S->hetero_sigma);
+            }
+            Z *= C->factor[i];
         }
         Z *= S->scale;
         double Y = S->k_y * Z;
-        double cb = cos(L->skew[i]), sb = sin(L->skew[i]);
-        double cp = cos(phi), sp = sin(phi);
+        double cb = C->cos_skew[i], sb = C->sin_skew[i];
         /* -Z along the tangential velocity rotation*(-sin phi, cos phi), -Y cos(beta) radially */
         fs += S->rotation * Z * sp - Y * cb * cp;
         fl += -S->rotation * Z * cp - Y * cb * sp;
@@ -123,12 +175,15 @@ int rf_cut_forces(const rf_pick_layout *L, const rf_cut_state *S, size_t n,
                   const double *restrict t, double *restrict f_slew, double *restrict f_lift,
                   double *restrict f_axial, double *restrict torque, double *restrict n_engaged)
 {
+    rf_cut_cache cache;
     int status = rf_cut_check(L, S);
     if (status != RF_OK)
         return status;
+    if ((status = rf_cut_cache_init(&cache, L, S)) != RF_OK)
+        return status;
     for (size_t k = 0; k < n; k++) {
         rf_cut_force F;
-        rf_cut_force_at(L, S, t[k], &F);
+        rf_cut_force_at(L, S, &cache, t[k], &F);
         if (f_slew)
             f_slew[k] = F.f_slew;
         if (f_lift)
@@ -140,5 +195,6 @@ int rf_cut_forces(const rf_pick_layout *L, const rf_cut_state *S, size_t n,
         if (n_engaged)
             n_engaged[k] = F.n_engaged;
     }
+    rf_cut_cache_free(&cache);
     return RF_OK;
 }

@@ -58,6 +58,22 @@ typedef struct {
     int n_engaged;
 } rf_cut_force;
 
+/* Per-evaluation invariants of a layout and state, so that one evaluation
+ * costs one sine and one cosine however many picks there are: cos/sin of each
+ * pick's phase0 and skew, cos/sin of the motion angle, and each pick's current
+ * chip with its heterogeneity factor (a chip lasts half a turn).  Owned by one
+ * solve: not shared between threads. */
+typedef struct {
+    size_t n;
+    double *cos_phase0, *sin_phase0, *cos_skew, *sin_skew, *factor; /* n each, one block */
+    int64_t *chip;                                                   /* n */
+    double cos_chi, sin_chi;
+} rf_cut_cache;
+
+/* Allocate and fill a cache (RF_ERR_NOMEM on failure; *cache then empty). */
+int rf_cut_cache_init(rf_cut_cache *cache, const rf_pick_layout *layout, const rf_cut_state *state);
+void rf_cut_cache_free(rf_cut_cache *cache);
+
 /* Check layout and state (finite, in range); RF_OK or RF_ERR_BAD_INPUT. */
 int rf_cut_check(const rf_pick_layout *layout, const rf_cut_state *state);
 
@@ -67,9 +83,9 @@ double rf_pick_cutting_force(const rf_cut_state *state, double h, double w);
 /* Mean-one log-normal factor of pick i on its chip number k (deterministic in seed). */
 double rf_hetero_factor(uint64_t seed, uint64_t pick, int64_t chip, double sigma);
 
-/* Resultant at time t (no checks: call rf_cut_check once first). */
-void rf_cut_force_at(const rf_pick_layout *layout, const rf_cut_state *state, double t,
-                     rf_cut_force *out);
+/* Resultant at time t (no checks: call rf_cut_check and rf_cut_cache_init first). */
+void rf_cut_force_at(const rf_pick_layout *layout, const rf_cut_state *state, rf_cut_cache *cache,
+                     double t, rf_cut_force *out);
 
 /* Resultants at n times into the arrays (each n long; any may be NULL). */
 int rf_cut_forces(const rf_pick_layout *layout, const rf_cut_state *state, size_t n,

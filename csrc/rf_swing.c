@@ -94,8 +94,10 @@ int rf_load_moment(rf_load *load, double t, double *m)
         return RF_OK;
     }
     if (load->kind == RF_LOAD_CUTTING) {
+        if (!load->cut_cache) /* only rf_load_moment_many and rf_swing_solve set it up */
+            return RF_ERR_BAD_INPUT;
         rf_cut_force F;
-        rf_cut_force_at(load->layout, load->cut, t, &F);
+        rf_cut_force_at(load->layout, load->cut, load->cut_cache, t, &F);
         *m = load->moment_offset +
              load->moment_gain * (load->axial_arm * F.f_axial + load->boom_length * F.f_lift);
         return RF_OK;
@@ -103,11 +105,33 @@ int rf_load_moment(rf_load *load, double t, double *m)
     return RF_ERR_BAD_INPUT;
 }
 
+/* Give a cutting load its cache for the duration of one call. */
+static int attach_cache(rf_load *load, rf_cut_cache *cache)
+{
+    if (load->kind != RF_LOAD_CUTTING)
+        return RF_OK;
+    int status = rf_cut_cache_init(cache, load->layout, load->cut);
+    load->cut_cache = status == RF_OK ? cache : NULL;
+    return status;
+}
+
+static void detach_cache(rf_load *load, rf_cut_cache *cache)
+{
+    if (load->kind == RF_LOAD_CUTTING && load->cut_cache) {
+        rf_cut_cache_free(cache);
+        load->cut_cache = NULL;
+    }
+}
+
 int rf_load_moment_many(rf_load *load, size_t n, const double *restrict t, double *restrict m)
 {
+    rf_cut_cache cache;
     int status = rf_load_check(load);
+    if (status == RF_OK)
+        status = attach_cache(load, &cache);
     for (size_t i = 0; status == RF_OK && i < n; i++)
         status = rf_load_moment(load, t[i], m + i);
+    detach_cache(load, &cache);
     return status;
 }
 
@@ -147,6 +171,15 @@ int rf_swing_solve(rf_swing_model *model, const double y0[2], double t0, double 
     }
     model->load.cursor = 0;
     model->memo_t = NAN;
-    return rf_dopri5_solve(2, rf_swing_rhs, model, t0, y0, t1, opts, t_eval, n_eval, y_eval,
-                           traj, stats);
+    rf_cut_cache cache;
+    int status = attach_cache(&model->load, &cache);
+    if (status != RF_OK) {
+        stats->nfev = stats->naccept = stats->nreject = 0;
+        stats->t = t0;
+        return status;
+    }
+    status = rf_dopri5_solve(2, rf_swing_rhs, model, t0, y0, t1, opts, t_eval, n_eval, y_eval,
+                             traj, stats);
+    detach_cache(&model->load, &cache);
+    return status;
 }

@@ -42,6 +42,7 @@ typedef struct {
     /* cutting */
     const rf_pick_layout *layout;
     const rf_cut_state *cut;
+    rf_cut_cache *cut_cache;  /* set up by the evaluators below for the time of a call */
     double boom_length;       /* l, m: arm of F_lift about the lift pivot */
     double axial_arm;         /* b, m: arm of F_axial */
     double moment_offset;     /* N m */

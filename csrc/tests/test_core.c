@@ -303,8 +303,79 @@ static void test_swing_free_vibration(void)
     CHECK(status == RF_ERR_BAD_INPUT, "zero inertia accepted (%d)", status);
 }
 
+/* ---------------- cutting load ---------------- */
+
+static rf_cut_state linear_state(void)
+{
+    rf_cut_state S = {0};
+    S.omega = 5.0;
+    S.rotation = 1.0;
+    S.speed = 0.04;
+    S.motion_angle = 0.0;
+    S.sump_depth = 0.5;
+    S.law_k = 2e7; /* linear law: Z = k h w */
+    S.law_p = 1.0;
+    S.law_q = 1.0;
+    S.k_y = 0.5;
+    S.scale = 1.0;
+    return S;
+}
+
+static void test_single_pick(void)
+{
+    double axial[1] = {-0.1}, radius[1] = {0.4}, phase0[1] = {0.0}, skew[1] = {0.3},
+           per_track[1] = {1.0}, width[1] = {0.02};
+    rf_pick_layout L = {1, axial, radius, phase0, skew, per_track, width};
+    rf_cut_state S = linear_state();
+    rf_cut_cache C;
+    CHECK(rf_cut_check(&L, &S) == RF_OK, "valid cut rejected");
+    CHECK(rf_cut_cache_init(&C, &L, &S) == RF_OK, "cache init failed");
+    rf_cut_force F;
+    rf_cut_force_at(&L, &S, &C, 0.0, &F);
+    const double Z = 2e7 * (2.0 * 3.141592653589793 * 0.04 / 5.0) * 0.02, Y = 0.5 * Z;
+    CHECK(F.n_engaged == 1 && CLOSE(F.f_lift, -Z, 1e-9 * Z), "f_lift %g, want %g", F.f_lift, -Z);
+    CHECK(CLOSE(F.f_slew, -Y * cos(0.3), 1e-9 * Z), "f_slew %g", F.f_slew);
+    CHECK(CLOSE(F.f_axial, -Y * sin(0.3), 1e-9 * Z), "f_axial %g", F.f_axial);
+    CHECK(CLOSE(F.torque, Z * 0.4, 1e-9 * Z), "torque %g", F.torque);
+    /* half a turn later the pick trails: idle */
+    rf_cut_force_at(&L, &S, &C, 3.141592653589793 / 5.0, &F);
+    CHECK(F.n_engaged == 0 && F.torque == 0.0, "trailing pick engaged");
+    rf_cut_cache_free(&C);
+
+    /* heterogeneity: deterministic, mean one, constant along a chip */
+    double a = rf_hetero_factor(7, 3, 11, 0.4), b = rf_hetero_factor(7, 3, 11, 0.4);
+    CHECK(a == b && a > 0.0, "factor not reproducible: %g %g", a, b);
+    CHECK(rf_hetero_factor(8, 3, 11, 0.4) != a, "factor ignores the seed");
+    CHECK(rf_hetero_factor(7, 3, 11, 0.0) == 1.0, "sigma 0 is not 1");
+    double sum = 0.0;
+    for (int k = 0; k < 20000; k++)
+        sum += rf_hetero_factor(1, (uint64_t)(k % 7), k, 0.4);
+    CHECK(fabs(sum / 20000 - 1.0) < 0.02, "mean factor %g", sum / 20000);
+
+    /* bad input */
+    S.rotation = 0.5;
+    CHECK(rf_cut_check(&L, &S) == RF_ERR_BAD_INPUT, "rotation 0.5 accepted");
+    S = linear_state();
+    radius[0] = 0.0;
+    CHECK(rf_cut_check(&L, &S) == RF_ERR_BAD_INPUT, "zero radius accepted");
+    radius[0] = 0.4;
+
+    /* a cutting load without its cache is refused, not dereferenced */
+    rf_load load = {0};
+    load.kind = RF_LOAD_CUTTING;
+    load.layout = &L;
+    load.cut = &S;
+    load.moment_gain = 1.0;
+    double m;
+    CHECK(rf_load_moment(&load, 0.0, &m) == RF_ERR_BAD_INPUT, "uncached cutting load evaluated");
+    double t2[2] = {0.0, 0.1}, m2[2];
+    CHECK(rf_load_moment_many(&load, 2, t2, m2) == RF_OK, "batch moment failed");
+    CHECK(load.cut_cache == NULL, "cache left attached");
+}
+
 int main(void)
 {
+    test_single_pick();
     test_tableau();
     test_decay_convergence();
     test_three_states_and_dense();
