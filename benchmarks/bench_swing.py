@@ -4,7 +4,7 @@ The same problem in one process: the EBZ200 boom under a harmonic moment,
 2 s, rtol 1e-8, atol 1e-12, output on a 2001-point grid.  SciPy gets a
 NumPy right-hand side (the usual way to write it).  Prints both times (best
 of several runs), the ratio and the largest difference of the solutions,
-for the main job's load (one harmonic) and for a two-harmonic load.
+for a one-harmonic and a two-harmonic load.
 
     python benchmarks/bench_swing.py [--repeat N]
 """
@@ -18,11 +18,10 @@ import scipy
 from scipy.integrate import solve_ivp
 
 import roadform as rf
-from roadform.cli import DEMO_LOAD
 from roadform.presets import EBZ200
 
 LOADS = {
-    "one harmonic (the main job's load)": DEMO_LOAD,
+    "one harmonic": rf.HarmonicLoad(constant=2.0e5, amplitudes=[1.0e5], frequencies=[2.3]),
     "two harmonics": rf.HarmonicLoad(constant=2.0e5, amplitudes=[1.0e5, 4.0e4], frequencies=[2.3, 6.9],
                                      phases=[0.0, 0.5]),
 }

@@ -15,14 +15,15 @@ import numpy as np
 
 from . import __version__
 from .config import RoadheaderConfig, load_config
+from .cutting import CuttingLoad, forcing_lines
 from .errors import RoadformError
-from .presets import PRESETS, get_preset
-from .swing import HarmonicLoad, simulate_swing
+from .hydraulics import swing_model
+from .presets import EBZ200_PAPER_CALIBRATION, PRESETS, get_preset
+from .profile import roof_profile
+from .swing import simulate_swing
 
-#: Illustrative moment for the swing demo, until the pick-load model lands:
-#: a mean 200 kN m (a lift force of about 48 kN at l = 4.2 m) with a 100 kN m
-#: ripple at 2.3 Hz (46 rpm x 3 cutting lines).  Not the paper's load.
-DEMO_LOAD = HarmonicLoad(constant=2.0e5, amplitudes=[1.0e5], frequencies=[2.3])
+#: the paper's extreme swing angles (Sec. 3.2), deg
+PAPER_SWING_DEG = (-1.23, 4.72)
 
 COMMANDS = ("swing", "preset")
 
@@ -53,29 +54,85 @@ def dynamics_report(config: RoadheaderConfig) -> str:
     return "\n".join(lines)
 
 
+def load_report(config: RoadheaderConfig, load: CuttingLoad) -> str:
+    """Text summary of the pick load: mean forces, power, forcing lines near f_n."""
+    t = np.linspace(0.0, 2.0 / load.rotation_frequency, 4001)
+    f = load.forces(t)
+    f_n = swing_model(config).natural_frequency
+    lines = forcing_lines(load)
+    name, freq = min(lines.items(), key=lambda kv: abs(kv[1] - f_n))
+    return "\n".join([
+        f"Cutting load of {config.name} (pick model; assumed data, see docs/model.md)",
+        f"  {load.layout.n_picks} picks on {load.layout.starts} lines, {config.material.law} law, "
+        f"{load.head_speed * 30 / math.pi:.4g} rpm, sweep {load.sweep_speed * 60:.3g} m/min, "
+        f"sump {load.sump_depth * 1e3:.0f} mm",
+        f"  mean forces on the head: lift {f.f_lift.mean() / 1e3:+.1f} kN, slew "
+        f"{f.f_slew.mean() / 1e3:+.1f} kN, axial {f.f_axial.mean() / 1e3:+.1f} kN; torque "
+        f"{f.torque.mean() / 1e3:.1f} kN m, power {f.power.mean() / 1e3:.0f} kW",
+        f"  forcing lines: rotation {lines['rotation x1']:.3f} Hz, pick passing "
+        f"{load.layout.starts * load.rotation_frequency:.3f} Hz and harmonics; nearest to f_n: "
+        f"{name} at {freq:.3f} Hz ({(freq - f_n) / f_n:+.0%})",
+    ])
+
+
 def run_swing(args: argparse.Namespace) -> int:
     config = _config_from(args)
-    print(f"roadform {__version__}: boom swing of {config.name} (MODEL.md sec. 5)\n")
+    print(f"roadform {__version__}: {config.name} (MODEL.md sec. 3-7)\n")
     print(dynamics_report(config))
-    t_eval = np.linspace(0.0, args.duration, max(2, int(round(args.duration * 1000)) + 1))
-    result = simulate_swing(config, (0.0, args.duration), DEMO_LOAD, t_eval=t_eval,
-                            rtol=args.rtol, atol=1e-9)
-    static = DEMO_LOAD.constant * config.dynamics.static_compliance
-    print(f"\nSwing from rest under an illustrative load (not the paper's): {DEMO_LOAD!r}")
-    print(f"  swing range           {result.min_swing_deg:+.4f} .. {result.max_swing_deg:+.4f} deg")
-    print(f"  static deflection     {math.degrees(static):+.4f} deg (mean moment x compliance)")
-    print(f"  solver                {result.naccept} steps, {result.nreject} rejected, "
-          f"{result.nfev} evaluations (rtol {args.rtol:g})")
+    load = CuttingLoad.from_config(config)
+    print()
+    print(load_report(config, load))
+
+    duration = args.duration
+    t_eval = np.linspace(0.0, duration, max(2, int(round(duration * 2000)) + 1))
+    kw = dict(t_eval=t_eval, rtol=args.rtol, atol=args.rtol * 1e-6)
+    physical = simulate_swing(config, (0.0, duration), load, **kw)
+    calibrated = simulate_swing(config, (0.0, duration), EBZ200_PAPER_CALIBRATION.apply(load), **kw)
+    cal = EBZ200_PAPER_CALIBRATION
+    print(f"\nSwing from rest over {duration:g} s (Eq. 8, Dormand-Prince 5(4), rtol {args.rtol:g})")
+    print(f"  physical pick load        {physical.min_swing_deg:+.3f} .. {physical.max_swing_deg:+.3f} deg")
+    print(f"  paper-calibrated load     {calibrated.min_swing_deg:+.3f} .. {calibrated.max_swing_deg:+.3f} deg"
+          f"   (paper: {PAPER_SWING_DEG[0]:+.2f} .. {PAPER_SWING_DEG[1]:+.2f}; a calibration, "
+          f"M = {cal.offset:.3g} N m + {cal.gain:.3g} x M_picks, fitted for EBZ200 over {cal.duration:g} s)")
+
+    lift, step = config.operation.lift_angle, config.operation.feed_step
+    plain = roof_profile(config, n_cuts=12)
+    swing = np.radians(np.tile(PAPER_SWING_DEG, 6))
+    vibrated = roof_profile(config, n_cuts=12, swing=swing)
+    r1 = config.head.crown_radius
+    scallop = r1 - math.sqrt(r1**2 - (step / 2) ** 2) if step < 2 * r1 else math.nan
+    print(f"\nRoof profile at lift {math.degrees(lift):.4g} deg, feed step {step * 1e3:.0f} mm (Eq. 15-17, Fig. 9)")
+    print(f"  no vibration              R_max {plain.metrics().R_max * 1e3:8.2f} mm   (paper: 105.6 mm; "
+          f"ball scallop r1 - sqrt(r1^2 - (step/2)^2) = {scallop * 1e3:.2f} mm)")
+    print(f"  swing alternating {PAPER_SWING_DEG[0]:+.2f}/{PAPER_SWING_DEG[1]:+.2f} deg  R_max "
+          f"{vibrated.metrics().R_max * 1e3:8.2f} mm   (paper: 435.1 mm), R_avg "
+          f"{vibrated.metrics().R_avg * 1e3:.2f} mm")
+
     if not args.no_plot:
         try:
-            fig = result.plot(title=f"{config.name}: boom swing under an illustrative harmonic moment")
+            from ._plotting import pyplot
+
+            plt = pyplot()
         except ImportError as exc:
-            print(f"\nplot skipped: {exc}")
-        else:
-            os.makedirs(args.out, exist_ok=True)
-            path = os.path.join(args.out, "swing.png")
-            fig.savefig(path, dpi=120)
-            print(f"\nplot saved to {path}")
+            print(f"\nplots skipped: {exc}")
+            return 0
+        os.makedirs(args.out, exist_ok=True)
+        fig, axes = plt.subplots(2, 2, sharex=True, figsize=(12, 6), constrained_layout=True)
+        physical.plot(axes=axes[:, 0], title=f"{config.name}: physical pick load")
+        calibrated.plot(axes=axes[:, 1], title=f"{config.name}: load calibrated to the paper's swing range")
+        swing_png = os.path.join(args.out, "swing.png")
+        fig.savefig(swing_png, dpi=110)
+        plt.close(fig)
+        fig, axes = plt.subplots(2, 1, sharex=True, figsize=(10, 7), constrained_layout=True)
+        plain.plot(ax=axes[0])
+        axes[0].set_title("roof profile without vibration", fontsize=9)
+        vibrated.plot(ax=axes[1])
+        axes[1].set_title(f"roof profile, swing alternating {PAPER_SWING_DEG[0]:+.2f} / "
+                          f"{PAPER_SWING_DEG[1]:+.2f} deg per cut", fontsize=9)
+        roof_png = os.path.join(args.out, "roof.png")
+        fig.savefig(roof_png, dpi=110)
+        plt.close(fig)
+        print(f"\nplots saved to {swing_png} and {roof_png}")
     return 0
 
 
@@ -88,18 +145,20 @@ def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="roadform",
         description="Roadway contour formed by a roadheader's cutting head. Without a command, "
-                    "runs 'swing' on the EBZ200 preset.")
+                    "runs 'swing' (the main job) on the EBZ200 preset.")
     parser.add_argument("--version", action="version", version=f"roadform {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
 
-    swing = sub.add_parser("swing", help="derived boom dynamics and a simulated swing (default)",
-                           description="Print the derived boom dynamics and simulate a swing "
-                                       "under an illustrative load, saving a plot.")
+    swing = sub.add_parser("swing", help="dynamics, pick load, swing and roof profile (default)",
+                           description="Print the derived boom dynamics and the pick load, "
+                                       "simulate the swing under the physical and the "
+                                       "paper-calibrated load, compute the roof profile of "
+                                       "Fig. 9, and save the plots.")
     source = swing.add_mutually_exclusive_group()
     source.add_argument("--preset", default="ebz200", choices=sorted(PRESETS),
                         help="built-in configuration (default: ebz200)")
     source.add_argument("--config", metavar="FILE.toml", help="configuration file")
-    swing.add_argument("--duration", type=float, default=2.0, help="simulated time, s (default 2)")
+    swing.add_argument("--duration", type=float, default=5.0, help="simulated time, s (default 5)")
     swing.add_argument("--rtol", type=float, default=1e-6, help="relative tolerance (default 1e-6)")
     swing.add_argument("--out", default="roadform-out", help="output folder (default roadform-out)")
     swing.add_argument("--no-plot", action="store_true", help="do not save a plot")

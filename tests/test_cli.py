@@ -10,23 +10,28 @@ from roadform.cli import main
 from roadform.presets import EBZ200
 
 
-def test_main_job_prints_dynamics_and_saves_a_plot(tmp_path, capsys):
-    assert main(["--out", str(tmp_path), "--duration", "0.5"]) == 0
+def test_main_job_prints_dynamics_load_swing_and_roof(tmp_path, capsys):
+    assert main(["--out", str(tmp_path)]) == 0
     out = capsys.readouterr().out
     assert "63945 kg m^2" in out
     assert "5.11183e+08 N/m" in out
     assert "8.1111 Hz" in out
     assert "4.985e-06" in out
     assert "all but undamped" in out
-    png = tmp_path / "swing.png"
-    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
-    assert png.stat().st_size > 10_000
+    assert "42 picks on 3 lines" in out and "power 170 kW" in out
+    assert "paper-calibrated load     -1.230 .. +4.720 deg" in out
+    assert "R_max   103.86 mm" in out and "R_max   453.13 mm" in out
+    for name in ("swing.png", "roof.png"):
+        png = tmp_path / name
+        assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+        assert png.stat().st_size > 20_000
 
 
 def test_no_plot_and_config_file(tmp_path, capsys):
     cfg = tmp_path / "my.toml"
     EBZ200.replace(name="MyMachine").to_toml(cfg)
-    assert main(["swing", "--config", str(cfg), "--no-plot", "--out", str(tmp_path / "o")]) == 0
+    assert main(["swing", "--config", str(cfg), "--no-plot", "--duration", "0.5",
+                 "--out", str(tmp_path / "o")]) == 0
     out = capsys.readouterr().out
     assert "MyMachine" in out and "plot saved" not in out
     assert not (tmp_path / "o").exists()
