@@ -31,6 +31,9 @@ from .cutting import (CutForces, CuttingLoad, EvansLaw, ForceLaw, GoktanLaw, Lin
                       ResonanceWarning, calibrate_swing_range, forcing_lines)
 from .hydraulics import SwingModel, swing_model
 from .picks import PickLayout
+from .section import DesignSection
+from .path import CuttingPath, plan_cutting
+from .scan import Alignment, HeightField, Scan, align_scan, load_scan
 from .head import Arc, HeadProfile, Segment
 from .kinematics import JointSolution, Pose, forward_kinematics, inverse_kinematics
 from .profile import EnvelopePieces, Profile, ProfileMetrics, roof_profile
@@ -45,6 +48,14 @@ __all__ = [
     "GoktanLaw",
     "LinearLaw",
     "PickLayout",
+    "DesignSection",
+    "CuttingPath",
+    "plan_cutting",
+    "Alignment",
+    "HeightField",
+    "Scan",
+    "align_scan",
+    "load_scan",
     "ResonanceWarning",
     "SwingModel",
     "calibrate_swing_range",

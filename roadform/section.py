@@ -1,0 +1,242 @@
+"""Design cross-section of the roadway (MODEL.md sec. 8): rectangle, arch, polygon.
+
+The section lies in the roadway's X-Z plane (X across, Z up), the same for
+every Y.  It is stored as a counter-clockwise polygon; an arch's circular
+roof is represented by many short chords (``segments``), fine enough for
+over/under-excavation to a fraction of a millimetre.  SI units (m).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from .errors import InputError, ParameterError, ParameterTypeError
+
+__all__ = ["DesignSection"]
+
+
+def _length(name: str, value: Any, *, allow_zero: bool = False) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
+        raise ParameterTypeError(f"{name} must be a number (m), got {value!r}")
+    value = float(value)
+    if not math.isfinite(value) or value < 0 or (value == 0 and not allow_zero):
+        raise ParameterError(name, value, "[0, inf) m" if allow_zero else "(0, inf) m")
+    return value
+
+
+def _finite(name: str, value: Any) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)) \
+            or not math.isfinite(float(value)):
+        raise ParameterError(name, value, "a finite number (m)")
+    return float(value)
+
+
+@dataclass(frozen=True, eq=False)
+class DesignSection:
+    """A roadway cross-section as a simple counter-clockwise polygon in (X, Z).
+
+    Use the constructors :meth:`rectangle`, :meth:`arch` and :meth:`polygon`.
+
+    Attributes
+    ----------
+    vertices : ndarray, shape (n, 2)
+        Polygon corners (X, Z), m, counter-clockwise, not repeated at the end.
+    kind : str
+        "rectangle", "arch" or "polygon".
+    """
+
+    vertices: np.ndarray
+    kind: str = "polygon"
+
+    def __post_init__(self) -> None:
+        v = np.array(self.vertices, dtype=float)
+        if v.ndim != 2 or v.shape[1] != 2 or v.shape[0] < 3:
+            raise InputError(f"DesignSection vertices must have shape (n >= 3, 2), got {v.shape}")
+        if not np.all(np.isfinite(v)):
+            raise ParameterError("DesignSection.vertices", "non-finite values", "finite (X, Z) in m")
+        if np.allclose(v[0], v[-1]):
+            v = v[:-1]
+        area2 = np.sum(v[:, 0] * np.roll(v[:, 1], -1) - np.roll(v[:, 0], -1) * v[:, 1])
+        if abs(area2) < 1e-12:
+            raise ParameterError("DesignSection area", 0.0, "a polygon with positive area")
+        if area2 < 0:
+            v = v[::-1].copy()
+        if _self_intersects(v):
+            raise ParameterError("DesignSection.vertices", "self-intersecting", "a simple polygon")
+        v.flags.writeable = False
+        object.__setattr__(self, "vertices", v)
+
+    # -- constructors -------------------------------------------------------
+    @classmethod
+    def rectangle(cls, width: float, height: float, *, floor: float = 0.0,
+                  center: float = 0.0) -> "DesignSection":
+        """Rectangle `width` x `height` (m) on the floor at Z = `floor`, centred at X = `center`."""
+        w, h = _length("width", width), _length("height", height)
+        f, c = _finite("floor", floor), _finite("center", center)
+        return cls(np.array([[c - w / 2, f], [c + w / 2, f], [c + w / 2, f + h], [c - w / 2, f + h]]),
+                   kind="rectangle")
+
+    @classmethod
+    def arch(cls, width: float, wall_height: float, rise: float, *, floor: float = 0.0,
+             center: float = 0.0, segments: int = 256) -> "DesignSection":
+        """Rectangle with a circular roof: walls of `wall_height`, the roof rising `rise` above them.
+
+        The roof is the circular arc through both wall tops whose highest
+        point lies `rise` above them (``0 < rise <= width/2``; ``width/2`` is a
+        semicircle).  Represented by `segments` chords.
+        """
+        w, hw = _length("width", width), _length("wall_height", wall_height, allow_zero=True)
+        r = _length("rise", rise)
+        f, c = _finite("floor", floor), _finite("center", center)
+        if r > w / 2 * (1 + 1e-12):
+            raise ParameterError("rise", r, f"(0, width/2 = {w / 2:g}] m (at most a semicircle)")
+        if isinstance(segments, bool) or not isinstance(segments, int) or segments < 4:
+            raise ParameterError("segments", segments, "an integer >= 4")
+        radius = (r * r + (w / 2) ** 2) / (2 * r)
+        zc = f + hw + r - radius  # centre of the roof circle
+        half = math.asin(min(1.0, (w / 2) / radius))
+        ang = np.linspace(math.pi / 2 - half, math.pi / 2 + half, segments + 1)
+        roof = np.column_stack([c + radius * np.cos(ang), zc + radius * np.sin(ang)])
+        roof[0] = [c + w / 2, f + hw]
+        roof[-1] = [c - w / 2, f + hw]
+        corners = np.array([[c - w / 2, f], [c + w / 2, f]])
+        return cls(np.vstack([corners, roof]), kind="arch")
+
+    @classmethod
+    def polygon(cls, points: Any) -> "DesignSection":
+        """Any simple polygon of (X, Z) points, m (either orientation)."""
+        return cls(np.asarray(points, dtype=float), kind="polygon")
+
+    # -- geometry -------------------------------------------------------------
+    @property
+    def area(self) -> float:
+        """Area of the section, m^2."""
+        v = self.vertices
+        return 0.5 * float(np.sum(v[:, 0] * np.roll(v[:, 1], -1) - np.roll(v[:, 0], -1) * v[:, 1]))
+
+    @property
+    def bounds(self) -> tuple[float, float, float, float]:
+        """(x_min, x_max, z_min, z_max), m."""
+        v = self.vertices
+        return float(v[:, 0].min()), float(v[:, 0].max()), float(v[:, 1].min()), float(v[:, 1].max())
+
+    def contains(self, x: Any, z: Any) -> np.ndarray:
+        """Whether points (x, z) lie inside the section (boundary counts as inside up to 1e-12 m)."""
+        x, z = np.broadcast_arrays(np.asarray(x, float), np.asarray(z, float))
+        v, w = self.vertices, np.roll(self.vertices, -1, axis=0)
+        inside = np.zeros(x.shape, dtype=bool)
+        for (x0, z0), (x1, z1) in zip(v, w):  # even-odd rule
+            crosses = (z0 > z) != (z1 > z)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                xc = x0 + (z - z0) * (x1 - x0) / (z1 - z0)
+            inside ^= crosses & (x < xc)
+        return inside | (self.distance(x, z) <= 1e-12)
+
+    def distance(self, x: Any, z: Any) -> np.ndarray:
+        """Unsigned distance of points (x, z) to the section's boundary, m."""
+        x, z = np.broadcast_arrays(np.asarray(x, float), np.asarray(z, float))
+        best = np.full(x.shape, np.inf)
+        v, w = self.vertices, np.roll(self.vertices, -1, axis=0)
+        for (x0, z0), (x1, z1) in zip(v, w):
+            dx, dz = x1 - x0, z1 - z0
+            s = np.clip(((x - x0) * dx + (z - z0) * dz) / (dx * dx + dz * dz), 0.0, 1.0)
+            best = np.minimum(best, np.hypot(x - (x0 + s * dx), z - (z0 + s * dz)))
+        return best
+
+    def roof_z(self, x: Any) -> np.ndarray:
+        """Highest Z of the section's boundary above each X, m.
+
+        Raises
+        ------
+        ParameterError
+            For an X outside the section's width.
+        """
+        x = np.asarray(x, dtype=float)
+        x_min, x_max, _, _ = self.bounds
+        if np.any(~np.isfinite(x)) or np.any((x < x_min) | (x > x_max)):
+            raise ParameterError("x", "values outside the section", f"[{x_min:g}, {x_max:g}] m")
+        top = np.full(x.shape, -np.inf)
+        v, w = self.vertices, np.roll(self.vertices, -1, axis=0)
+        for (x0, z0), (x1, z1) in zip(v, w):
+            lo, hi = min(x0, x1), max(x0, x1)
+            on = (x >= lo) & (x <= hi)
+            if x1 == x0:
+                zz = np.where(on, max(z0, z1), -np.inf)
+            else:
+                zz = np.where(on, z0 + (x - x0) * (z1 - z0) / (x1 - x0), -np.inf)
+            top = np.maximum(top, zz)
+        return top
+
+    def offset_inward(self, distance: float) -> "DesignSection":
+        """The section shrunk by `distance` (m): where a ball of that radius may move.
+
+        For a convex section this is exact: the intersection of every edge's
+        inward half-plane moved by `distance` (edges that vanish, like short
+        roof chords near a wall, drop out).  A non-convex polygon raises
+        ParameterError.
+        """
+        d = _length("distance", distance, allow_zero=True)
+        if d == 0:
+            return self
+        v = self.vertices
+        if not _is_convex(v):
+            raise ParameterError("DesignSection", self.kind, "a convex section for offset_inward")
+        edges = np.roll(v, -1, axis=0) - v
+        normals = np.column_stack([-edges[:, 1], edges[:, 0]]) / np.hypot(*edges.T)[:, None]  # inward
+        poly = v.copy()
+        for p0, nrm in zip(v, normals):  # Sutherland-Hodgman against n . (p - p0) >= d
+            if len(poly) == 0:
+                break
+            side = (poly - p0) @ nrm - d
+            nxt_side = np.roll(side, -1)
+            nxt = np.roll(poly, -1, axis=0)
+            out = []
+            for a, b, sa, sb in zip(poly, nxt, side, nxt_side):
+                if sa >= 0:
+                    out.append(a)
+                if (sa >= 0) != (sb >= 0):
+                    out.append(a + (b - a) * (sa / (sa - sb)))
+            poly = np.array(out).reshape(-1, 2)
+        if len(poly) >= 2:  # drop repeated points left by vanished edges
+            keep = np.hypot(*(poly - np.roll(poly, -1, axis=0)).T) > 1e-12
+            poly = poly[keep]
+        if len(poly) < 3:
+            raise ParameterError("distance", d, "less than the section's inradius")
+        return DesignSection(poly, kind=self.kind)
+
+    def __repr__(self) -> str:
+        x0, x1, z0, z1 = self.bounds
+        return (f"DesignSection({self.kind}, {len(self.vertices)} vertices, X {x0:g}..{x1:g} m, "
+                f"Z {z0:g}..{z1:g} m, area {self.area:.4g} m^2)")
+
+
+def _is_convex(v: np.ndarray) -> bool:
+    e = np.roll(v, -1, axis=0) - v
+    cross = e[:, 0] * np.roll(e[:, 1], -1) - e[:, 1] * np.roll(e[:, 0], -1)
+    return bool(np.all(cross >= -1e-12))
+
+
+def _self_intersects(v: np.ndarray) -> bool:
+    n = len(v)
+    if n < 4:
+        return False
+    a, b = v, np.roll(v, -1, axis=0)
+    for i in range(n):
+        for j in range(i + 2, n):
+            if i == 0 and j == n - 1:
+                continue  # neighbours through the closing edge
+            if _segments_cross(a[i], b[i], a[j], b[j]):
+                return True
+    return False
+
+
+def _segments_cross(p, q, r, s) -> bool:
+    def orient(a, b, c):
+        return (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
+
+    d1, d2, d3, d4 = orient(r, s, p), orient(r, s, q), orient(p, q, r), orient(p, q, s)
+    return (d1 * d2 < 0) and (d3 * d4 < 0)
