@@ -353,8 +353,9 @@ def simulate_swing(config: RoadheaderConfig | BoomDynamics, t_span: Any, load: A
         if not 0.0 <= band < 1.0:
             raise ParameterError("resonance_band", resonance_band, "[0, 1) or None")
     if isinstance(load, CuttingLoad):
-        if model.load_scale != 1.0:
-            load = replace(load, scale=load.scale * model.load_scale)
+        if model.load_scale != 1.0:  # the whole cutting moment, a calibration's offset too
+            load = replace(load, scale=load.scale * model.load_scale,
+                           moment_offset=load.moment_offset * model.load_scale)
         if resonance_band is not None:
             warn_near_resonance(load, model.natural_frequency, band)
 

@@ -84,6 +84,11 @@ def test_pressure_scales_the_cutting_load_linearly():
     np.testing.assert_allclose(scaled.theta, 1.25 * base.theta, rtol=1e-6, atol=1e-12)
     assert scaled.load.scale == pytest.approx(1.25)
     assert scaled.forces.torque.mean() == pytest.approx(1.25 * load.forces(t).torque.mean())
+    # a calibrated load scales as a whole (its offset too)
+    cal = rf.presets.paper_calibrated_load()
+    a = rf.simulate_swing(EBZ200, (0.0, 1.0), cal, t_eval=t, rtol=1e-10, atol=1e-15)
+    b = rf.simulate_swing(cfg, (0.0, 1.0), cal, t_eval=t, rtol=1e-10, atol=1e-15)
+    np.testing.assert_allclose(b.theta, 1.25 * a.theta, rtol=1e-6, atol=1e-12)
     # the switch only scales the pick load, not a given moment
     m = rf.HarmonicLoad(constant=1e5)
     a = rf.simulate_swing(EBZ200, (0.0, 0.2), m, t_eval=t[:41])

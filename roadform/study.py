@@ -1,0 +1,160 @@
+"""One point of a parameter study: configuration in, scalar outputs out.
+
+:func:`set_fields` changes configuration fields by their external,
+unit-suffixed names (``"lift_angle_deg"``, ``"pressure_MPa"``, or qualified
+``"operation.lift_angle_deg"``); :func:`evaluate` runs the pipeline of the
+paper on one configuration: the pick load (optionally calibrated to the
+paper's swing range) drives the boom swing, the swing perturbs the lift angle
+of each cut, and the exact roof envelope gives R_max, R_avg and the ISO 4287
+parameters.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+from functools import lru_cache
+from typing import Any, Iterable
+
+import numpy as np
+
+from .config import _ALL_SECTIONS, RoadheaderConfig
+from .cutting import CuttingLoad
+from .errors import ParameterError, ParameterTypeError
+from .picks import PickLayout
+
+__all__ = ["OUTPUTS", "StudySettings", "evaluate", "field_names", "set_fields"]
+
+#: outputs :func:`evaluate` can compute, with their units
+OUTPUTS: dict[str, str] = {
+    "R_max": "m", "R_avg": "m", "Ra": "m", "Rq": "m", "Rp": "m", "Rv": "m", "Rz": "m", "Rt": "m",
+    "Rsk": "1", "Rku": "1",
+    "swing_max_deg": "deg", "swing_min_deg": "deg",
+    "natural_frequency": "Hz", "mean_power": "W",
+}
+DEFAULT_OUTPUTS = ("R_max", "R_avg", "swing_max_deg", "swing_min_deg")
+
+
+def field_names() -> dict[str, str]:
+    """Every settable external name -> its qualified ``section.key`` form."""
+    names: dict[str, list[str]] = {}
+    for cls in _ALL_SECTIONS:
+        for key in cls.external_keys():
+            names.setdefault(key, []).append(f"{cls.section}.{key}")
+    out = {}
+    for key, quals in names.items():
+        for q in quals:
+            out[q] = q
+        if len(quals) == 1:
+            out[key] = quals[0]
+    return out
+
+
+def _resolve(name: str) -> tuple[str, str]:
+    names = field_names()
+    if name not in names:
+        raise ParameterError("field", name, "a configuration field such as lift_angle_deg, "
+                             "pressure_MPa or operation.lift_angle_deg (see roadform.study.field_names())")
+    section, key = names[name].split(".", 1)
+    return section, key
+
+
+def set_fields(config: RoadheaderConfig, values: dict[str, Any]) -> RoadheaderConfig:
+    """A copy of `config` with fields set by external name, in the units the name says."""
+    if not isinstance(config, RoadheaderConfig):
+        raise ParameterTypeError(f"config must be a RoadheaderConfig, got {type(config).__name__}")
+    changes: dict[str, dict[str, Any]] = {}
+    for name, value in values.items():
+        section, key = _resolve(name)
+        changes.setdefault(section, {})[key] = value.item() if isinstance(value, np.generic) else value
+    sections = {}
+    for section, update in changes.items():
+        current = getattr(config, section)
+        sections[section] = type(current).from_dict({**current.to_dict(), **update})
+    return dataclasses.replace(config, **sections)
+
+
+@dataclass(frozen=True)
+class StudySettings:
+    """How :func:`evaluate` runs one configuration.
+
+    Attributes
+    ----------
+    duration : float
+        Simulated swing from rest, s.
+    n_cuts : int
+        Cuts of the roof profile (>= 4; the first and last are left out of the metrics).
+    load : {"calibrated", "physical"}
+        The pick load calibrated to the paper's swing range (``presets.EBZ200_PAPER_CALIBRATION``)
+        or the physical one.
+    rtol : float
+        Relative tolerance of the swing ODE (atol = rtol * 1e-6 rad).
+    """
+
+    duration: float = 5.0
+    n_cuts: int = 12
+    load: str = "calibrated"
+    rtol: float = 1e-6
+
+    def __post_init__(self) -> None:
+        if not (isinstance(self.duration, (int, float)) and math.isfinite(self.duration) and self.duration > 0):
+            raise ParameterError("StudySettings.duration", self.duration, "(0, inf) s")
+        if isinstance(self.n_cuts, bool) or not isinstance(self.n_cuts, int) or not 4 <= self.n_cuts <= 10_000:
+            raise ParameterError("StudySettings.n_cuts", self.n_cuts, "an integer in [4, 10000]")
+        if self.load not in ("calibrated", "physical"):
+            raise ParameterError("StudySettings.load", self.load, "'calibrated' or 'physical'")
+        if not (isinstance(self.rtol, float) and 1e-12 <= self.rtol < 1):
+            raise ParameterError("StudySettings.rtol", self.rtol, "[1e-12, 1)")
+
+    def cut_times(self) -> np.ndarray:
+        """Feed schedule of the profile: cut k takes the swing at ``(k + 1/2) duration / n_cuts``."""
+        return (np.arange(self.n_cuts) + 0.5) * self.duration / self.n_cuts
+
+
+@lru_cache(maxsize=64)
+def _layout(head, picks) -> PickLayout:
+    return PickLayout.regular(head, picks)
+
+
+def evaluate(config: RoadheaderConfig, outputs: Iterable[str] = DEFAULT_OUTPUTS,
+             settings: StudySettings = StudySettings()) -> dict[str, float]:
+    """The study outputs of one configuration (SI units, swing in degrees).
+
+    The swing from rest over ``settings.duration`` under the pick load drives
+    the roof profile: cut k at ``config.operation.feed_step`` spacing takes
+    the swing angle at ``settings.cut_times()[k]`` (added to the lift angle).
+    """
+    from .hydraulics import swing_model
+    from .presets import EBZ200_PAPER_CALIBRATION
+    from .profile import roof_profile
+    from .swing import simulate_swing
+
+    outputs = tuple(outputs)
+    unknown = [o for o in outputs if o not in OUTPUTS]
+    if unknown:
+        raise ParameterError("outputs", unknown[0], "one of " + ", ".join(OUTPUTS))
+    load = CuttingLoad.from_config(config, layout=_layout(config.head, config.picks))
+    if settings.load == "calibrated":
+        load = EBZ200_PAPER_CALIBRATION.apply(load)
+    t_cuts = settings.cut_times()
+    t = np.union1d(t_cuts, np.linspace(0.0, settings.duration, 2001))
+    swing = simulate_swing(config, (0.0, settings.duration), load, t_eval=t, rtol=settings.rtol,
+                           atol=settings.rtol * 1e-6, resonance_band=None)
+    result: dict[str, float] = {}
+    need_profile = any(o.startswith("R") for o in outputs)
+    if need_profile:
+        per_cut = np.interp(t_cuts, swing.t, swing.theta)
+        metrics = roof_profile(config, n_cuts=settings.n_cuts, swing=per_cut).metrics()
+    for name in outputs:
+        if name == "swing_max_deg":
+            result[name] = swing.max_swing_deg
+        elif name == "swing_min_deg":
+            result[name] = swing.min_swing_deg
+        elif name == "natural_frequency":
+            result[name] = swing_model(config).natural_frequency
+        elif name == "mean_power":
+            result[name] = float(swing.forces.power.mean())
+        else:
+            result[name] = float(getattr(metrics, name))
+    return result
