@@ -34,9 +34,14 @@ from .picks import PickLayout
 from .section import DesignSection
 from .path import CuttingPath, plan_cutting
 from .scan import Alignment, HeightField, Scan, align_scan, load_scan
+from . import study
+from .reproduce import Reproduction, reproduce
+from .sweep import sweep
 from .head import Arc, HeadProfile, Segment
 from .kinematics import JointSolution, Pose, forward_kinematics, inverse_kinematics
 from .profile import EnvelopePieces, Profile, ProfileMetrics, roof_profile
+from .surface import (CrossSection, Excavation, Surface, SurfaceMetrics, cross_section,
+                      excavation, load_surface, roof_surface, wall_surface)
 
 __version__ = "0.1.0"
 
@@ -49,6 +54,10 @@ __all__ = [
     "LinearLaw",
     "PickLayout",
     "DesignSection",
+    "Reproduction",
+    "reproduce",
+    "study",
+    "sweep",
     "CuttingPath",
     "plan_cutting",
     "Alignment",
@@ -72,6 +81,15 @@ __all__ = [
     "forward_kinematics",
     "inverse_kinematics",
     "roof_profile",
+    "CrossSection",
+    "Excavation",
+    "Surface",
+    "SurfaceMetrics",
+    "cross_section",
+    "excavation",
+    "load_surface",
+    "roof_surface",
+    "wall_surface",
     "BoomDynamics",
     "Cutting",
     "Hydraulics",

@@ -25,11 +25,11 @@ from .swing import simulate_swing
 #: the paper's extreme swing angles (Sec. 3.2), deg
 PAPER_SWING_DEG = (-1.23, 4.72)
 
-COMMANDS = ("swing", "preset")
+COMMANDS = ("swing", "simulate", "reproduce", "sweep", "preset")
 
 
 def _config_from(args: argparse.Namespace) -> RoadheaderConfig:
-    return load_config(args.config) if args.config else get_preset(args.preset)
+    return load_config(args.config) if getattr(args, "config", None) else get_preset(args.preset)
 
 
 def dynamics_report(config: RoadheaderConfig) -> str:
@@ -136,6 +136,55 @@ def run_swing(args: argparse.Namespace) -> int:
     return 0
 
 
+def run_simulate(args: argparse.Namespace) -> int:
+    """The main job on a configuration file."""
+    args.preset = None
+    return run_swing(args)
+
+
+def run_reproduce(args: argparse.Namespace) -> int:
+    from .reproduce import reproduce
+
+    rep = reproduce(args.out, quick=args.quick, max_workers=args.workers, progress=not args.no_progress)
+    print(f"report written to {rep.report}")
+    for row in rep.rows:
+        print(f"  {row['quantity']:<50} paper {row['paper']:<14} roadform {row['roadform']}")
+    for t in rep.trends:
+        print(f"  trend: {t['trend']}: reproduced {t['reproduced']}")
+    print(f"  Fig. 11 grid: {rep.values['grid_points']} points in {rep.timings['fig11_grid']:.1f} s")
+    return 0
+
+
+def run_sweep(args: argparse.Namespace) -> int:
+    """A sweep described by a TOML file (see ``roadform sweep --help``)."""
+    import tomllib
+
+    from .study import StudySettings
+    from .sweep import sweep
+
+    with open(args.file, "rb") as fh:
+        try:
+            spec = tomllib.load(fh)
+        except tomllib.TOMLDecodeError as exc:
+            raise RoadformError(f"{args.file}: invalid TOML ({exc})") from None
+    unknown = set(spec) - {"base", "config", "axes", "outputs", "settings", "run"}
+    if unknown:
+        raise RoadformError(f"{args.file}: unknown key(s) {sorted(unknown)}; allowed: base, config, axes, "
+                            "outputs, settings, run")
+    if "config" in spec:
+        base = load_config(os.path.join(os.path.dirname(os.path.abspath(args.file)), spec["config"]))
+    else:
+        base = get_preset(spec.get("base", "ebz200"))
+    run = spec.get("run", {})
+    ds = sweep(base, spec.get("axes", {}), spec.get("outputs", ["R_max", "R_avg"]),
+               settings=StudySettings(**spec.get("settings", {})), executor=run.get("executor", "process"),
+               chunk_size=run.get("chunk_size"), store=run.get("store"), progress=not args.no_progress)
+    ds.to_netcdf(args.out, engine="h5netcdf")
+    print(ds)
+    print(f"\nwritten to {args.out}")
+    return 0
+
+
 def run_preset(args: argparse.Namespace) -> int:
     sys.stdout.write(get_preset(args.name).to_toml())
     return 0
@@ -164,6 +213,44 @@ def build_parser() -> argparse.ArgumentParser:
     swing.add_argument("--no-plot", action="store_true", help="do not save a plot")
     swing.set_defaults(func=run_swing)
 
+    simulate = sub.add_parser("simulate", help="the main job on a configuration file",
+                              description="Run the main job (dynamics, pick load, swing, roof profile) "
+                                          "on CONFIG.toml (write one with 'roadform preset ebz200').")
+    simulate.add_argument("config", metavar="CONFIG.toml")
+    simulate.add_argument("--duration", type=float, default=5.0, help="simulated time, s (default 5)")
+    simulate.add_argument("--rtol", type=float, default=1e-6, help="relative tolerance (default 1e-6)")
+    simulate.add_argument("--out", default="roadform-out", help="output folder (default roadform-out)")
+    simulate.add_argument("--no-plot", action="store_true", help="do not save plots")
+    simulate.set_defaults(func=run_simulate)
+
+    repro = sub.add_parser("reproduce", help="the paper's study: report.md and Figs. 4, 5, 9, 10, 11",
+                           description="Reproduce the paper's study on the EBZ200 preset: a Markdown "
+                                       "report (paper / roadform / difference / why, and the trends) "
+                                       "and PNG analogues of Figs. 4, 5, 9, 10 and 11.")
+    repro.add_argument("--out", default="roadform-report", help="report folder (default roadform-report)")
+    repro.add_argument("--quick", action="store_true", help="coarse Fig. 11 grid (9 x 5 x 3 points)")
+    repro.add_argument("--workers", type=int, default=None, help="processes for the grid (default: all cores)")
+    repro.add_argument("--no-progress", action="store_true", help="no progress bar")
+    repro.set_defaults(func=run_reproduce)
+
+    sw = sub.add_parser("sweep", help="a parameter sweep described by a TOML file",
+                        formatter_class=argparse.RawDescriptionHelpFormatter,
+                        description="Run a parameter sweep and write an xarray netCDF file.\n\n"
+                                    "SWEEP.toml:\n"
+                                    "  base = \"ebz200\"            # or config = \"my.toml\"\n"
+                                    "  outputs = [\"R_max\", \"R_avg\", \"swing_max_deg\"]\n"
+                                    "  [axes]\n"
+                                    "  lift_angle_deg = [25, 35, 45]\n"
+                                    "  pressure_MPa = [18, 20, 25]\n"
+                                    "  [settings]                  # optional: duration, n_cuts, load, rtol\n"
+                                    "  duration = 5.0\n"
+                                    "  [run]                       # optional: executor, chunk_size, store\n"
+                                    "  store = \"checkpoints\"")
+    sw.add_argument("file", metavar="SWEEP.toml")
+    sw.add_argument("--out", default="sweep.nc", help="netCDF output (default sweep.nc)")
+    sw.add_argument("--no-progress", action="store_true", help="no progress bar")
+    sw.set_defaults(func=run_sweep)
+
     preset = sub.add_parser("preset", help="print a preset as TOML",
                             description="Print a built-in configuration as TOML.")
     preset.add_argument("name", choices=sorted(PRESETS))
@@ -182,6 +269,6 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     try:
         return args.func(args)
-    except (RoadformError, OSError) as exc:
+    except (RoadformError, OSError, TypeError) as exc:
         print(f"roadform: error: {exc}", file=sys.stderr)
         return 1

@@ -1,0 +1,324 @@
+"""``roadform reproduce``: the founding paper's study on the EBZ200 preset, as a report folder.
+
+Writes ``report.md`` (a table "paper / roadform / difference / why" for
+every number the paper gives, and which trends the model reproduces) and
+PNG analogues of the paper's Figs. 4, 5, 9, 10 and 11.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import os
+import time
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from .config import RoadheaderConfig
+from .cutting import CuttingLoad
+from .kinematics import inverse_kinematics
+from .presets import EBZ200, EBZ200_PAPER_CALIBRATION
+from .profile import roof_profile
+from .study import StudySettings, set_fields
+from .swing import simulate_swing
+
+__all__ = ["Reproduction", "reproduce"]
+
+PAPER = {
+    "J": 63945.0, "k_h": 511.18e6, "swing_max_deg": 4.72, "swing_min_deg": -1.23,
+    "cusp_mm": 105.6, "R_max_vibration_mm": 435.1, "scan_error_mm": 2.0,
+}
+PRESSURES_MPA = (18.0, 20.0, 25.0)
+HEIGHTS_MM = (3600.0, 3900.0, 4200.0, 4500.0)
+STIFFNESS_FACTORS = (0.5, 1.0, 2.0)
+
+
+@dataclass
+class Reproduction:
+    """What :func:`reproduce` computed and wrote.
+
+    Attributes
+    ----------
+    rows : list of dict
+        The report table: ``quantity, paper, roadform, difference, why``.
+    trends : list of dict
+        ``trend, paper, roadform, reproduced, why``.
+    figures : dict
+        Figure name -> PNG path.
+    report : str
+        Path of ``report.md``.
+    values : dict
+        The numbers behind the table (SI, swing in deg).
+    timings : dict
+        Wall times of the parts, s.
+    """
+
+    rows: list = field(default_factory=list)
+    trends: list = field(default_factory=list)
+    figures: dict = field(default_factory=dict)
+    report: str = ""
+    values: dict = field(default_factory=dict)
+    timings: dict = field(default_factory=dict)
+
+
+def _fmt(x: float, unit: str = "") -> str:
+    return f"{x:.6g} {unit}".strip()
+
+
+def _height_lift_angle(config: RoadheaderConfig, height: float) -> float:
+    """Lift angle at which the crown's top reaches `height` (m) with theta1 = 0."""
+    sol = inverse_kinematics(config.machine, 0.0, height - config.head.crown_radius, d=config.operation.extension,
+                             d0=0.0, target="Oj", head=config.head)
+    return float(sol.theta2)
+
+
+def reproduce(out: str = "roadform-report", *, config: RoadheaderConfig = EBZ200, quick: bool = False,
+              executor: Any = "process", max_workers: int | None = None, progress: bool = True) -> Reproduction:
+    """Run the paper's study and write the report folder `out`.
+
+    Parameters
+    ----------
+    out : path
+        Output folder (created).
+    config : RoadheaderConfig
+        The machine (the EBZ200 preset; the paper calibration is EBZ200's).
+    quick : bool
+        A coarse Fig. 11 grid (9 slew x 5 lift angles) instead of the full
+        91 x 21 x 3 one, for tests and notebooks.
+    executor, max_workers, progress
+        As for :func:`roadform.sweep.sweep`.
+    """
+    from ._plotting import pyplot
+    from .sweep import sweep
+
+    plt = pyplot()
+    os.makedirs(out, exist_ok=True)
+    rep = Reproduction()
+    v = rep.values
+    d = config.dynamics
+    settings = StudySettings()
+    scaled = set_fields(config, {"pressure_scales_load": True})
+
+    # -- Table 1 --------------------------------------------------------------
+    v["J"], v["k_h"], v["f_n"] = d.inertia, d.hydraulic_stiffness, d.natural_frequency
+
+    # -- Fig. 4: swing history -------------------------------------------------
+    t0 = time.perf_counter()
+    load = CuttingLoad.from_config(config)
+    t = np.linspace(0.0, settings.duration, 10001)
+    physical = simulate_swing(config, (0.0, settings.duration), load, t_eval=t, rtol=1e-8, atol=1e-14)
+    calibrated = simulate_swing(config, (0.0, settings.duration), EBZ200_PAPER_CALIBRATION.apply(load),
+                                t_eval=t, rtol=1e-8, atol=1e-14)
+    v.update(physical_max_deg=physical.max_swing_deg, physical_min_deg=physical.min_swing_deg,
+             swing_max_deg=calibrated.max_swing_deg, swing_min_deg=calibrated.min_swing_deg)
+    fig, axes = plt.subplots(2, 1, sharex=True, figsize=(9, 5.5), constrained_layout=True)
+    axes[0].plot(t, calibrated.theta_deg, lw=0.8, label="load calibrated to the paper's range")
+    axes[0].axhline(PAPER["swing_max_deg"], color="C3", ls=":", lw=0.8, label="paper: +4.72 / -1.23 deg")
+    axes[0].axhline(PAPER["swing_min_deg"], color="C3", ls=":", lw=0.8)
+    axes[1].plot(t, physical.theta_deg, lw=0.8, color="C2", label="physical pick load")
+    for ax in axes:
+        ax.set_ylabel("swing angle (deg)")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+    axes[1].set_xlabel("time (s)")
+    axes[0].set_title("Fig. 4 analogue: vertical swing of the cutting part (EBZ200, slewing cut)", fontsize=9)
+    rep.figures["fig4"] = _save(fig, out, "fig4_swing.png", plt)
+    rep.timings["fig4"] = time.perf_counter() - t0
+
+    # -- Fig. 9: roof profile with and without vibration ----------------------
+    t0 = time.perf_counter()
+    plain = roof_profile(config, n_cuts=12)
+    alt = roof_profile(config, n_cuts=12, swing=np.radians(np.tile([PAPER["swing_min_deg"], PAPER["swing_max_deg"]], 6)))
+    sched = settings.cut_times()
+    per_cut = np.interp(sched, calibrated.t, calibrated.theta)
+    timed = roof_profile(config, n_cuts=settings.n_cuts, swing=per_cut)
+    v.update(cusp=plain.metrics().R_max, R_max_alternating=alt.metrics().R_max,
+             R_max_schedule=timed.metrics().R_max, R_avg_schedule=timed.metrics().R_avg)
+    fig, axes = plt.subplots(3, 1, sharex=True, figsize=(10, 9), constrained_layout=True)
+    plain.plot(ax=axes[0])
+    axes[0].set_title(f"no vibration: R_max = {v['cusp'] * 1e3:.2f} mm (paper 105.6 mm)", fontsize=9)
+    alt.plot(ax=axes[1])
+    axes[1].set_title(f"swing alternating -1.23 / +4.72 deg: R_max = {v['R_max_alternating'] * 1e3:.2f} mm "
+                      "(paper 435.1 mm)", fontsize=9)
+    timed.plot(ax=axes[2])
+    axes[2].set_title(f"swing of Fig. 4 at the feed schedule: R_max = {v['R_max_schedule'] * 1e3:.2f} mm", fontsize=9)
+    rep.figures["fig9"] = _save(fig, out, "fig9_roof.png", plt)
+    rep.timings["fig9"] = time.perf_counter() - t0
+
+    # -- Fig. 10: R_max against cutting height for several stiffnesses --------
+    t0 = time.perf_counter()
+    fig10 = {}
+    for factor in STIFFNESS_FACTORS:
+        stiff = dataclasses.replace(config, dynamics=dataclasses.replace(d, bulk_modulus=d.bulk_modulus * factor))
+        lifts = [math.degrees(_height_lift_angle(stiff, h / 1e3)) for h in HEIGHTS_MM]
+        ds = sweep(stiff, {"lift_angle_deg": lifts}, ("R_max", "R_avg"), settings=settings,
+                   executor="serial", progress=False)
+        fig10[factor] = ds.R_max.values
+    v["fig10"] = fig10
+    fig, ax = plt.subplots(figsize=(7, 4.5), constrained_layout=True)
+    for factor, r in fig10.items():
+        ax.plot(HEIGHTS_MM, r * 1e3, "o-", label=f"cylinder stiffness x {factor:g}")
+    ax.set_xlabel("cutting height (mm)")
+    ax.set_ylabel("R_max (mm)")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    ax.set_title("Fig. 10 analogue: R_max against cutting height", fontsize=9)
+    rep.figures["fig10"] = _save(fig, out, "fig10_height.png", plt)
+    rep.timings["fig10"] = time.perf_counter() - t0
+
+    # -- Figs. 5 and 11: the slew x lift x pressure grid ------------------------
+    t0 = time.perf_counter()
+    slews = np.linspace(-45, 45, 9 if quick else 91)
+    lifts = np.linspace(25, 45, 5 if quick else 21)
+    grid = sweep(scaled, {"pressure_MPa": list(PRESSURES_MPA), "slew_angle_deg": slews.tolist(),
+                          "lift_angle_deg": lifts.tolist()},
+                 ("R_max", "R_avg", "swing_max_deg", "swing_min_deg"), settings=settings,
+                 executor=executor, max_workers=max_workers, progress=progress)
+    rep.timings["fig11_grid"] = time.perf_counter() - t0
+    v["grid_points"] = int(grid.R_max.size)
+    fig, axes = plt.subplots(2, 3, figsize=(13, 6.5), constrained_layout=True)
+    for j, p in enumerate(PRESSURES_MPA):
+        for i, name in enumerate(("swing_max_deg", "swing_min_deg")):
+            im = axes[i, j].pcolormesh(slews, lifts, grid[name].sel(pressure_MPa=p).values.T, shading="auto")
+            fig.colorbar(im, ax=axes[i, j], label=name.replace("_deg", " (deg)"))
+            axes[i, j].set_title(f"{p:g} MPa", fontsize=9)
+            axes[i, j].set_xlabel("slew angle (deg)")
+            axes[i, j].set_ylabel("lift angle (deg)")
+    fig.suptitle("Fig. 5 analogue: swing extremes over the cutting space (pressure scales the calibrated load)",
+                 fontsize=10)
+    rep.figures["fig5"] = _save(fig, out, "fig5_swing_map.png", plt)
+    fig, axes = plt.subplots(2, 3, figsize=(13, 6.5), constrained_layout=True, sharey="row")
+    for j, p in enumerate(PRESSURES_MPA):
+        sub = grid.sel(pressure_MPa=p)
+        for lift in lifts[:: max(1, len(lifts) // 5)]:
+            axes[0, j].plot(slews, sub.R_max.sel(lift_angle_deg=lift).values * 1e3, lw=0.9, label=f"lift {lift:g} deg")
+            axes[1, j].plot(slews, sub.R_avg.sel(lift_angle_deg=lift).values * 1e3, lw=0.9)
+        axes[0, j].set_title(f"{p:g} MPa", fontsize=9)
+        axes[1, j].set_xlabel("slew angle (deg)")
+    axes[0, 0].set_ylabel("R_max (mm)")
+    axes[1, 0].set_ylabel("R_avg (mm)")
+    axes[0, 0].legend(fontsize=7)
+    fig.suptitle("Fig. 11 analogue: R_max and R_avg over slew and lift angle", fontsize=10)
+    rep.figures["fig11"] = _save(fig, out, "fig11_grid.png", plt)
+
+    # -- trends -------------------------------------------------------------------
+    at20 = grid.sel(pressure_MPa=20.0)
+    r_lift = at20.R_max.mean("slew_angle_deg").values
+    a_lift = at20.R_avg.mean("slew_angle_deg").values
+    r_p = grid.R_max.mean(("slew_angle_deg", "lift_angle_deg")).values
+    a_p = grid.R_avg.mean(("slew_angle_deg", "lift_angle_deg")).values
+    swing_p = grid.swing_max_deg.mean(("slew_angle_deg", "lift_angle_deg")).values
+    slew_span = float(np.ptp(grid.R_max.values, axis=1).max())
+    v.update(R_max_vs_lift=r_lift, R_avg_vs_lift=a_lift, R_max_vs_pressure=r_p, R_avg_vs_pressure=a_p,
+             swing_max_vs_pressure=swing_p, slew_span=slew_span)
+    stiff_means = [float(np.mean(fig10[f])) for f in STIFFNESS_FACTORS]
+
+    rep.rows = _table(v)
+    rep.trends = [
+        _trend("R_max and R_avg grow with the lift angle (Fig. 11)", "increase",
+               _direction(r_lift) + " / " + _direction(a_lift), _direction(r_lift) == "increase",
+               "the lift angle changes only the geometry of each cut here (the swing does not depend "
+               "on it with the preset's constant theta3); the envelope of the tilted outlines decides"),
+        _trend("R_max grows with cylinder pressure (Fig. 11)", "increase", _direction(r_p),
+               _direction(r_p) == "increase",
+               "with pressure_scales_load the calibrated moment grows as p/20 MPa, so the swing grows "
+               f"({swing_p[0]:.3g} / {swing_p[1]:.3g} / {swing_p[2]:.3g} deg); R_max follows it only through "
+               "the per-cut sampling of the swing and the envelope, which hides low cuts"),
+        _trend("R_avg almost unaffected by pressure (Fig. 11)", "flat",
+               f"{(a_p.max() - a_p.min()) / a_p.mean():.1%} spread", (a_p.max() - a_p.min()) / a_p.mean() < 0.1,
+               f"here R_avg follows the per-cut swing about as much as R_max does (R_max spread "
+               f"{(r_p.max() - r_p.min()) / r_p.mean():.1%}): both are set by the same envelope"),
+        _trend("R_max over slew -45..45 deg first rises, then falls (Fig. 11)", "rise then fall",
+               "flat" if slew_span < 1e-12 else f"varies by {slew_span * 1e3:.3g} mm", False,
+               "not reproduced: in this model neither the pick load on the boom nor the profile section "
+               "(theta1 = 0 plane) depends on the slew angle; the paper's load model, which presumably "
+               "does, is not given"),
+        _trend("swing strongest at slew 0 (Fig. 5)", "peak at 0", "flat over slew", False,
+               "not reproduced, for the same reason: the slew angle does not enter the load on the lift "
+               "pivot here"),
+        _trend("stiffer cylinder, smaller R_max (Fig. 10)", "decrease with stiffness",
+               " / ".join(f"{m * 1e3:.3g} mm" for m in stiff_means),
+               stiff_means[0] > stiff_means[-1],
+               "the calibrated moment is fixed, so a stiffer spring swings less (theta ~ M/k)"),
+    ]
+    rep.report = os.path.join(out, "report.md")
+    with open(rep.report, "w", encoding="utf-8") as fh:
+        fh.write(_markdown(rep, config, quick))
+    return rep
+
+
+def _direction(values: np.ndarray) -> str:
+    diff = np.diff(np.asarray(values, float))
+    if np.all(diff > 0):
+        return "increase"
+    if np.all(diff < 0):
+        return "decrease"
+    return "mixed"
+
+
+def _trend(name, paper, roadform, reproduced, why):
+    return {"trend": name, "paper": paper, "roadform": roadform,
+            "reproduced": "yes" if reproduced else "no", "why": why}
+
+
+def _table(v: dict) -> list[dict]:
+    def row(q, paper, ours, diff, why):
+        return {"quantity": q, "paper": paper, "roadform": ours, "difference": diff, "why": why}
+
+    rel = lambda a, b: f"{(a - b) / b:+.2%}"  # noqa: E731
+    return [
+        row("J (Table 1)", "63945 kg m^2", _fmt(v["J"], "kg m^2"), rel(v["J"], PAPER["J"]), "Eq. 7"),
+        row("k_h (Table 1)", "511.18 MPa/m", _fmt(v["k_h"] / 1e6, "MPa/m"), rel(v["k_h"], PAPER["k_h"]),
+            "Eq. 3-4; the paper prints 511.18 'MPa/m' for 5.1118e8 N/m"),
+        row("natural frequency", "-", _fmt(v["f_n"], "Hz"), "-", "sqrt(k/J)/(2 pi), theta3 = 0 assumed"),
+        row("max swing, physical pick load (Sec. 3.2)", "4.72 deg", _fmt(v["physical_max_deg"], "deg"),
+            f"{v['physical_max_deg'] - PAPER['swing_max_deg']:+.3g} deg",
+            "the paper's load is not given; realistic pick forces cannot swing Table 1's spring by degrees"),
+        row("min swing, physical pick load (Sec. 3.2)", "-1.23 deg", _fmt(v["physical_min_deg"], "deg"),
+            f"{v['physical_min_deg'] - PAPER['swing_min_deg']:+.3g} deg", "as above"),
+        row("max swing, calibrated load", "4.72 deg", _fmt(v["swing_max_deg"], "deg"),
+            f"{v['swing_max_deg'] - PAPER['swing_max_deg']:+.2g} deg",
+            "calibration M = offset + gain M_picks fitted to the paper's range"),
+        row("min swing, calibrated load", "-1.23 deg", _fmt(v["swing_min_deg"], "deg"),
+            f"{v['swing_min_deg'] - PAPER['swing_min_deg']:+.2g} deg", "as above"),
+        row("pit-ridge difference, no vibration (Fig. 9)", "105.6 mm", _fmt(v["cusp"] * 1e3, "mm"),
+            rel(v["cusp"] * 1e3, PAPER["cusp_mm"]),
+            "exact envelope: the ball scallop r1 - sqrt(r1^2 - (step/2)^2); the paper's value is 1.7 % high"),
+        row("pit-ridge difference with vibration (Fig. 9)", "435.1 mm", _fmt(v["R_max_alternating"] * 1e3, "mm"),
+            rel(v["R_max_alternating"] * 1e3, PAPER["R_max_vibration_mm"]),
+            "swing alternating between the paper's extremes per cut (its per-cut swings are not given)"),
+        row("pit-ridge difference, swing at the feed schedule", "-", _fmt(v["R_max_schedule"] * 1e3, "mm"), "-",
+            "cut k takes the calibrated swing at (k + 1/2) 5 s / 12"),
+        row("test bed, model vs scan (Sec. 7, Fig. 16)", "within +-2 mm", "not computed", "-",
+            "the scans are not published; roadform.align_scan compares a scan when one is available"),
+    ]
+
+
+def _markdown(rep: Reproduction, config: RoadheaderConfig, quick: bool) -> str:
+    lines = [f"# roadform reproduction of Liu et al. (2021) on the {config.name} preset", "",
+             "Generated by `roadform reproduce`. Numbers: the paper's, roadform's, their difference "
+             "and why.", "",
+             "| quantity | paper | roadform | difference | why |", "| --- | --- | --- | --- | --- |"]
+    lines += [f"| {r['quantity']} | {r['paper']} | {r['roadform']} | {r['difference']} | {r['why']} |"
+              for r in rep.rows]
+    lines += ["", "## Trends", "", "| trend | paper | roadform | reproduced | why |", "| --- | --- | --- | --- | --- |"]
+    lines += [f"| {t['trend']} | {t['paper']} | {t['roadform']} | {t['reproduced']} | {t['why']} |"
+              for t in rep.trends]
+    lines += ["", "## Figures", ""]
+    lines += [f"- {k}: ![{k}]({os.path.basename(p)})" for k, p in rep.figures.items()]
+    grid = rep.values["grid_points"]
+    lines += ["", "## Runs", "",
+              f"- Fig. 11 grid: {grid} points ({'coarse, --quick' if quick else 'full 91 x 21 x 3'}) in "
+              f"{rep.timings['fig11_grid']:.1f} s.",
+              "- Load: the EBZ200 pick model (assumed cutting data, docs/model.md) calibrated to the paper's "
+              "swing range; in the grid the pressure scales it by p / 20 MPa (the paper's explanation).", ""]
+    return "\n".join(lines)
+
+
+def _save(fig, out: str, name: str, plt) -> str:
+    path = os.path.join(out, name)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path

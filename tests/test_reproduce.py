@@ -1,0 +1,91 @@
+"""`roadform reproduce`: the report's table rows are parsed and checked against direct computations."""
+
+import re
+
+import numpy as np
+import pytest
+
+import roadform as rf
+from roadform.cli import main
+from roadform.presets import EBZ200, paper_calibrated_load
+
+pytest.importorskip("xarray")
+
+
+def parse_tables(text):
+    """Rows of the Markdown tables as lists of cells (header and separator rows dropped)."""
+    rows = []
+    for line in text.splitlines():
+        if line.startswith("| ") and not line.startswith("| ---"):
+            rows.append([c.strip() for c in line.strip().strip("|").split("|")])
+    return [r for r in rows if r[0] not in ("quantity", "trend")]
+
+
+def number(cell):
+    return float(re.match(r"[-+]?[0-9.]+(?:e[-+]?[0-9]+)?", cell).group())
+
+
+@pytest.fixture(scope="module")
+def report(tmp_path_factory):
+    out = tmp_path_factory.mktemp("report")
+    rep = rf.reproduce(str(out), quick=True, executor="serial", progress=False)
+    return rep, (out / "report.md").read_text()
+
+
+def test_report_rows_equal_direct_computations(report):
+    rep, text = report
+    rows = {r[0]: r for r in parse_tables(text)}
+    assert number(rows["J (Table 1)"][2]) == pytest.approx(EBZ200.dynamics.inertia, rel=1e-5)
+    assert number(rows["k_h (Table 1)"][2]) == pytest.approx(EBZ200.dynamics.hydraulic_stiffness / 1e6, rel=1e-5)
+    cusp = rf.roof_profile(EBZ200, n_cuts=12).metrics().R_max * 1e3
+    assert number(rows["pit-ridge difference, no vibration (Fig. 9)"][2]) == pytest.approx(cusp, rel=1e-5)
+    assert rows["pit-ridge difference, no vibration (Fig. 9)"][1] == "105.6 mm"
+    alt = rf.roof_profile(EBZ200, n_cuts=12, swing=np.radians(np.tile([-1.23, 4.72], 6))).metrics().R_max * 1e3
+    assert number(rows["pit-ridge difference with vibration (Fig. 9)"][2]) == pytest.approx(alt, rel=1e-5)
+    t = np.linspace(0.0, 5.0, 10001)
+    cal = rf.simulate_swing(EBZ200, (0.0, 5.0), paper_calibrated_load(), t_eval=t, rtol=1e-8, atol=1e-14)
+    assert number(rows["max swing, calibrated load"][2]) == pytest.approx(cal.max_swing_deg, rel=1e-5)
+    assert number(rows["min swing, calibrated load"][2]) == pytest.approx(cal.min_swing_deg, rel=1e-5)
+    phys = rf.simulate_swing(EBZ200, (0.0, 5.0), rf.CuttingLoad.from_config(EBZ200), t_eval=t, rtol=1e-8, atol=1e-14)
+    assert number(rows["max swing, physical pick load (Sec. 3.2)"][2]) == pytest.approx(phys.max_swing_deg, rel=1e-5)
+    # the difference column is what it says
+    assert rows["pit-ridge difference, no vibration (Fig. 9)"][3] == f"{(cusp - 105.6) / 105.6:+.2%}"
+    assert all(len(r) == 5 and r[4] for r in parse_tables(text))  # every row says why
+
+
+def test_report_trends_and_figures(report):
+    rep, text = report
+    trends = [r for r in parse_tables(text) if r[0].startswith(("R_max", "R_avg", "swing", "stiffer"))]
+    assert len(trends) == 6 and {r[3] for r in trends} <= {"yes", "no"}
+    by_name = {r[0]: r for r in trends}
+    assert by_name["swing strongest at slew 0 (Fig. 5)"][3] == "no"
+    assert by_name["stiffer cylinder, smaller R_max (Fig. 10)"][3] == "yes"
+    for name in ("fig4", "fig5", "fig9", "fig10", "fig11"):
+        with open(rep.figures[name], "rb") as fh:
+            assert fh.read(8) == b"\x89PNG\r\n\x1a\n"
+        assert f"({name}_" in text
+    # the grid sweep scaled the load with pressure: larger swing at 25 MPa
+    s = rep.values["swing_max_vs_pressure"]
+    assert s[0] < s[1] < s[2]
+    assert s[1] == pytest.approx(4.72, rel=1e-3)
+
+
+def test_cli_sweep_and_simulate(tmp_path, capsys):
+    xr = pytest.importorskip("xarray")
+    spec = tmp_path / "sweep.toml"
+    spec.write_text('base = "ebz200"\noutputs = ["R_max", "swing_max_deg"]\n[axes]\nlift_angle_deg = [30, 40]\n'
+                    '[settings]\nduration = 1.0\nn_cuts = 6\n[run]\nexecutor = "serial"\n')
+    out = tmp_path / "sweep.nc"
+    assert main(["sweep", str(spec), "--out", str(out), "--no-progress"]) == 0
+    ds = xr.open_dataset(out, engine="h5netcdf")
+    direct = rf.study.evaluate(rf.study.set_fields(EBZ200, {"lift_angle_deg": 40}), ("R_max",),
+                               rf.study.StudySettings(duration=1.0, n_cuts=6))
+    assert float(ds.R_max.sel(lift_angle_deg=40)) == direct["R_max"]
+    ds.close()
+    spec.write_text('base = "ebz200"\nfoo = 1\n')
+    assert main(["sweep", str(spec), "--out", str(out)]) == 1
+    assert "unknown key" in capsys.readouterr().err
+    cfg = tmp_path / "c.toml"
+    EBZ200.to_toml(cfg)
+    assert main(["simulate", str(cfg), "--no-plot", "--duration", "0.5"]) == 0
+    assert "R_max" in capsys.readouterr().out
