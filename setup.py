@@ -12,6 +12,7 @@ CORE_SOURCES = [
     "csrc/rf_cutting.c",
     "csrc/rf_kinematics.c",
     "csrc/rf_envelope.c",
+    "csrc/rf_heightmap.c",
 ]
 
 if sys.platform == "win32":

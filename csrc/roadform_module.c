@@ -18,6 +18,7 @@
 #include "rf_cutting.h"
 #include "rf_dopri5.h"
 #include "rf_envelope.h"
+#include "rf_heightmap.h"
 #include "rf_kinematics.h"
 #include "rf_status.h"
 #include "rf_swing.h"
@@ -826,6 +827,70 @@ fail:
     return NULL;
 }
 
+PyDoc_STRVAR(heightmap_doc,
+             "heightmap(head, origin, axis, height_axis, sign, u, v, fill)\n--\n\n"
+             "Height map of the union of n head solids over a grid of lines parallel to\n"
+             "world axis height_axis (0 = X, 1 = Y, 2 = Z); see rf_heightmap.h.\n"
+             "head = (r1, a1, r_c1, a2, r_c2) in m; origin and axis: flat (3 n,) arrays of\n"
+             "O4 and the unit boom axis; sign = +1 for the maximum, -1 for the minimum;\n"
+             "u, v: strictly increasing grid coordinates.  Returns (h, covered, owner),\n"
+             "each of shape (len(v), len(u)); h holds fill where covered is False and\n"
+             "owner (int) is the index of the pose giving h (-1 where uncovered).  Low\n"
+             "level: use roadform.surface.");
+
+static PyObject *py_heightmap(PyObject *self, PyObject *args)
+{
+    (void)self;
+    rf_head_solid hd;
+    PyObject *oo, *oa, *ou, *ov;
+    int height_axis, sign;
+    double fill;
+    if (!PyArg_ParseTuple(args, "(ddddd)OOiiOOd", &hd.r1, &hd.a1, &hd.r_c1, &hd.a2, &hd.r_c2,
+                          &oo, &oa, &height_axis, &sign, &ou, &ov, &fill))
+        return NULL;
+    PyArrayObject *origin = NULL, *axis = NULL, *u = NULL, *v = NULL;
+    PyArrayObject *h = NULL, *cov = NULL, *owner = NULL;
+    PyObject *result = NULL;
+    int failed, status;
+    if (!(origin = as_vector(oo, "origin", 0, &failed)) ||
+        !(axis = as_vector(oa, "axis", 0, &failed)) || !(u = as_vector(ou, "u", 0, &failed)) ||
+        !(v = as_vector(ov, "v", 0, &failed)))
+        goto fail;
+    const size_t n3 = size_of(origin);
+    if (n3 % 3 != 0) {
+        PyErr_Format(InputError, "origin must hold 3 values per pose, got %zu values", n3);
+        goto fail;
+    }
+    if (same_length(n3, axis, "axis"))
+        goto fail;
+    npy_intp dims[2] = {(npy_intp)size_of(v), (npy_intp)size_of(u)};
+    h = (PyArrayObject *)PyArray_SimpleNew(2, dims, NPY_DOUBLE);
+    cov = (PyArrayObject *)PyArray_SimpleNew(2, dims, NPY_BOOL);
+    owner = (PyArrayObject *)PyArray_SimpleNew(2, dims, NPY_LONG);
+    if (!h || !cov || !owner)
+        goto fail;
+    Py_BEGIN_ALLOW_THREADS;
+    status = rf_heightmap(&hd, n3 / 3, data_of(origin), data_of(axis), height_axis, sign,
+                          size_of(u), data_of(u), size_of(v), data_of(v), fill,
+                          (double *)PyArray_DATA(h), (unsigned char *)PyArray_DATA(cov),
+                          (long *)PyArray_DATA(owner));
+    Py_END_ALLOW_THREADS;
+    if (status != RF_OK) {
+        raise_status(status, "heightmap", NAN);
+        goto fail;
+    }
+    result = Py_BuildValue("OOO", h, cov, owner);
+fail:
+    Py_XDECREF(origin);
+    Py_XDECREF(axis);
+    Py_XDECREF(u);
+    Py_XDECREF(v);
+    Py_XDECREF(h);
+    Py_XDECREF(cov);
+    Py_XDECREF(owner);
+    return result;
+}
+
 static PyMethodDef core_methods[] = {
     {"solve_swing", (PyCFunction)(void (*)(void))py_solve_swing, METH_VARARGS | METH_KEYWORDS,
      solve_swing_doc},
@@ -838,6 +903,7 @@ static PyMethodDef core_methods[] = {
     {"ik_xyz", py_ik_xyz, METH_VARARGS, ik_doc},
     {"envelope", py_envelope, METH_VARARGS, envelope_doc},
     {"envelope_eval", py_envelope_eval, METH_VARARGS, envelope_eval_doc},
+    {"heightmap", py_heightmap, METH_VARARGS, heightmap_doc},
     {NULL, NULL, 0, NULL},
 };
 

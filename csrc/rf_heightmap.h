@@ -1,0 +1,59 @@
+/*
+ * Height maps of the solid swept by a cutting head (MODEL.md sec. 8).
+ *
+ * The head is the solid of revolution about the boom axis
+ *     { P : a2 <= a <= 0, rho <= R(a) },   a = (P - O4).u,  rho = |P - O4 - a u|,
+ * with R(a) = sqrt(r1^2 - (a + r1)^2) on the crown (a1 <= a <= 0, the ball of
+ * radius r1 about Oj = O4 - r1 u) and R linear from R1 at a1 to R2 at a2 on
+ * the cone frustum; the plane a = a2 closes it (the back-face disc).
+ *
+ * For a grid of lines parallel to one world axis (the "height" axis h) the
+ * map holds, per line, the largest value of sign*P_h over all poses' solids
+ * (sign = +1: roof Z, right wall X; sign = -1: floor Z, left wall X, stored
+ * as the actual coordinate, i.e. the minimum).  Each solid meets a line in a
+ * closed interval found in closed form: the crown ball and the frustum are
+ * convex, so each piece gives one interval, bounded by the roots of one
+ * quadratic and by its slab limits on a.
+ */
+#ifndef RF_HEIGHTMAP_H
+#define RF_HEIGHTMAP_H
+
+#include <stddef.h>
+
+/* Head solid in the head frame (m): a1 = axial coordinate of C1 (<= 0),
+ * r_c1 = radius at C1, a2 = axial coordinate of the back face (<= a1), r_c2 =
+ * radius at C2.  a2 == a1 means no cone (a crown-only head). */
+typedef struct {
+    double r1;
+    double a1;
+    double r_c1;
+    double a2;
+    double r_c2;
+} rf_head_solid;
+
+/* Height map over a grid of lines parallel to world axis `height_axis`
+ * (0 = X, 1 = Y, 2 = Z).  The grid's coordinates are the two other axes in
+ * increasing order (u = the lower-numbered axis, v = the other):
+ *     height_axis 2: u = X, v = Y;   1: u = X, v = Z;   0: u = Y, v = Z.
+ * origin, axis: n poses, each 3 doubles (O4 and the unit boom axis, world).
+ * u (nu values) and v (nv values): strictly increasing, finite.
+ * Output (row-major nv x nu, node (i, j) at index j*nu + i):
+ *     h[]       sign = +1: max P_h, sign = -1: min P_h, over all poses whose
+ *               solid meets the line; lines no solid meets hold `fill`
+ *     covered[] 1 where some solid meets the line, else 0
+ *     owner[]   (may be NULL) index of the pose that gives h, -1 if uncovered
+ * Returns RF_OK, RF_ERR_BAD_INPUT (bad head, sign, axis, non-unit axis
+ * vector, non-finite pose, unsorted grid) or RF_ERR_NOMEM. */
+int rf_heightmap(const rf_head_solid *head, size_t n, const double *restrict origin,
+                 const double *restrict axis, int height_axis, int sign, size_t nu,
+                 const double *restrict u, size_t nv, const double *restrict v, double fill,
+                 double *restrict h, unsigned char *restrict covered, long *restrict owner);
+
+/* Extent of one line through one pose's solid: the line is
+ * P(t) = base + t e_h (base has P_h = 0).  Returns 1 and the interval
+ * [*lo, *hi] of P_h on the solid, or 0 if the line misses it.  Exposed for
+ * tests and for cross-sections. */
+int rf_head_line(const rf_head_solid *head, const double origin[3], const double axis[3],
+                 int height_axis, double pu, double pv, double *lo, double *hi);
+
+#endif /* RF_HEIGHTMAP_H */
