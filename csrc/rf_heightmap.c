@@ -309,14 +309,38 @@ int rf_heightmap(const rf_head_solid *head, size_t n, const double *restrict ori
         const double pad_v = 1e-12 * (1.0 + fabs(lo_v) + fabs(hi_v));
         const size_t i0 = lower_index(u, nu, lo_u - pad_u), i1 = lower_index(u, nu, hi_u + pad_u);
         const size_t j0 = lower_index(v, nv, lo_v - pad_v), j1 = lower_index(v, nv, hi_v + pad_v);
+        /* Per-node bound for the z-buffer: the solid lies in the crown ball
+         * (r1 about Oj) and in a ball around the frustum (centre mid-way
+         * between its end discs, through their rims), so above a node it
+         * cannot rise higher than the taller of the two balls' tops there. */
+        const double cb_u = f.ou - head->r1 * f.uu, cb_v = f.ov - head->r1 * f.uv;
+        const double cb_h = f.oh - head->r1 * f.uh, cb_r2 = head->r1 * head->r1;
+        double fb_u = cb_u, fb_v = cb_v, fb_h = cb_h, fb_r2 = -1.0; /* no frustum: no ball */
+        if (has_cone) {
+            const double am = 0.5 * (head->a1 + head->a2), half = 0.5 * (head->a1 - head->a2);
+            const double rr = fmax(head->r_c1, head->r_c2);
+            fb_u = f.ou + am * f.uu;
+            fb_v = f.ov + am * f.uv;
+            fb_h = f.oh + am * f.uh;
+            fb_r2 = half * half + rr * rr;
+        }
+        const double slack = 1e-12 * (1.0 + fabs(top));
         for (size_t j = j0; j < j1 && j < nv; j++) {
             const double Y = v[j] - f.ov;
+            const double dcv2 = (v[j] - cb_v) * (v[j] - cb_v), dfv2 = (v[j] - fb_v) * (v[j] - fb_v);
             double *hrow = h + j * nu;
             unsigned char *crow = covered + j * nu;
             for (size_t i = i0; i < i1 && i < nu; i++) {
                 /* z-buffer: this pose cannot rise above what is there already */
-                if (hrow[i] >= top + 1e-12 * (1.0 + fabs(top)))
+                if (hrow[i] >= top + slack)
                     continue;
+                const double dc2 = (u[i] - cb_u) * (u[i] - cb_u) + dcv2;
+                const double df2 = (u[i] - fb_u) * (u[i] - fb_u) + dfv2;
+                const double bc = dc2 <= cb_r2 ? cb_h + sqrt(cb_r2 - dc2) : -HUGE_VAL;
+                const double bf = df2 <= fb_r2 ? fb_h + sqrt(fb_r2 - df2) : -HUGE_VAL;
+                const double bound = fmax(bc, bf);
+                if (bound == -HUGE_VAL || hrow[i] >= bound + slack)
+                    continue; /* outside both balls, or already higher than this pose can reach */
                 double t;
                 if (!solid_top(head, &cp, has_cone, &f, u[i] - f.ou, Y, &t))
                     continue;
