@@ -83,6 +83,7 @@ rf_dopri5_options rf_dopri5_default_options(void)
     o.max_step = INFINITY;
     o.first_step = 0.0;
     o.max_steps = 10000000L;
+    o.interrupt = NULL;
     return o;
 }
 
@@ -475,6 +476,10 @@ int rf_dopri5_solve(size_t n, rf_rhs_fn rhs, void *ctx, double t0,
         /* as solve_ivp: every t_eval <= t comes from this step's interpolant */
         for (; t_eval && k < n_eval && t_eval[k] <= s->t; k++)
             rf_dopri5_dense(s, t_eval[k], y_eval + k * n);
+        if ((s->stats.naccept & 255) == 0 && rf_interrupted(opts->interrupt)) {
+            status = RF_ERR_INTERRUPTED;
+            goto done;
+        }
     }
 
 done:

@@ -16,6 +16,8 @@
 
 #include <stddef.h>
 
+#include "rf_status.h"
+
 #define RF_DOPRI5_STAGES 6 /* stages per step; K holds one more (FSAL) */
 
 /* Right-hand side: write f(t, y) to dydt.  Return 0 (RF_OK) or an rf_status. */
@@ -29,6 +31,7 @@ typedef struct {
     double max_step;        /* largest step, > 0; INFINITY for none */
     double first_step;      /* first step; 0 selects it automatically */
     long max_steps;         /* limit on attempted steps (accepted + rejected), > 0 */
+    const rf_interrupt *interrupt; /* polled every 256 accepted steps; may be NULL */
 } rf_dopri5_options;
 
 typedef struct {

@@ -249,7 +249,8 @@ static double disc_extent(double r, double ui)
 int rf_heightmap(const rf_head_solid *head, size_t n, const double *restrict origin,
                  const double *restrict axis, int height_axis, int sign, size_t nu,
                  const double *restrict u, size_t nv, const double *restrict v, double fill,
-                 double *restrict h, unsigned char *restrict covered, long *restrict owner)
+                 double *restrict h, unsigned char *restrict covered, long *restrict owner,
+                 const rf_interrupt *interrupt)
 {
     if (!head || !check_head(head) || height_axis < 0 || height_axis > 2 ||
         (sign != 1 && sign != -1) || nu == 0 || nv == 0 || !u || !v || !h || !covered ||
@@ -275,6 +276,8 @@ int rf_heightmap(const rf_head_solid *head, size_t n, const double *restrict ori
     }
     const int iu = AXIS_U[height_axis], iv = AXIS_V[height_axis];
     for (size_t p = 0; p < n; p++) {
+        if ((p & 63) == 63 && rf_interrupted(interrupt))
+            return RF_ERR_INTERRUPTED;
         const double *o = origin + 3 * p, *ax = axis + 3 * p;
         pose_frame f;
         make_frame(o, ax, height_axis, sign, &cp, &f);

@@ -20,6 +20,8 @@
 
 #include <stddef.h>
 
+#include "rf_status.h"
+
 /* Head solid in the head frame (m): a1 = axial coordinate of C1 (<= 0),
  * r_c1 = radius at C1, a2 = axial coordinate of the back face (<= a1), r_c2 =
  * radius at C2.  a2 == a1 means no cone (a crown-only head). */
@@ -42,12 +44,14 @@ typedef struct {
  *               solid meets the line; lines no solid meets hold `fill`
  *     covered[] 1 where some solid meets the line, else 0
  *     owner[]   (may be NULL) index of the pose that gives h, -1 if uncovered
+ * interrupt (may be NULL) is polled every 64 poses (RF_ERR_INTERRUPTED).
  * Returns RF_OK, RF_ERR_BAD_INPUT (bad head, sign, axis, non-unit axis
  * vector, non-finite pose, unsorted grid) or RF_ERR_NOMEM. */
 int rf_heightmap(const rf_head_solid *head, size_t n, const double *restrict origin,
                  const double *restrict axis, int height_axis, int sign, size_t nu,
                  const double *restrict u, size_t nv, const double *restrict v, double fill,
-                 double *restrict h, unsigned char *restrict covered, long *restrict owner);
+                 double *restrict h, unsigned char *restrict covered, long *restrict owner,
+                 const rf_interrupt *interrupt);
 
 /* Extent of one line through one pose's solid: the line is
  * P(t) = base + t e_h (base has P_h = 0).  Returns 1 and the interval

@@ -21,6 +21,8 @@ const char *rf_status_message(int status)
         return "the right-hand side reported a failure";
     case RF_ERR_NOT_COVERED:
         return "point outside the interval covered by the cuts of the envelope";
+    case RF_ERR_INTERRUPTED:
+        return "interrupted";
     default:
         return "unknown error";
     }

@@ -17,8 +17,22 @@ typedef enum {
     RF_ERR_NONFINITE = 5,       /* state or derivative became inf/NaN */
     RF_ERR_LOAD_RANGE = 6,      /* load evaluated outside its sample range */
     RF_ERR_RHS = 7,             /* the right-hand side reported a failure */
-    RF_ERR_NOT_COVERED = 8      /* a point lies where no cut of an envelope reaches */
+    RF_ERR_NOT_COVERED = 8,     /* a point lies where no cut of an envelope reaches */
+    RF_ERR_INTERRUPTED = 9      /* the interrupt poll asked a long loop to stop */
 } rf_status;
+
+/* Optional poll for long loops (Ctrl-C): the loop calls poll(ctx) every so
+ * often and returns RF_ERR_INTERRUPTED when it answers nonzero.  The binding's
+ * poll takes the GIL for a moment to run Python's signal handlers. */
+typedef struct {
+    int (*poll)(void *ctx);
+    void *ctx;
+} rf_interrupt;
+
+static inline int rf_interrupted(const rf_interrupt *it)
+{
+    return it && it->poll && it->poll(it->ctx);
+}
 
 /* Static, human-readable text for a status code (never NULL). */
 const char *rf_status_message(int status);

@@ -27,6 +27,24 @@
 static PyObject *InputError, *IntegrationError, *StepSizeError, *StepLimitError,
     *NonFiniteError;
 
+/* ---- releasing the GIL around long loops, with a Ctrl-C poll ---- */
+
+/* The core polls this every so many iterations: it takes the GIL back for a
+ * moment so that Python's signal handlers run (a KeyboardInterrupt is then
+ * set and the loop stops with RF_ERR_INTERRUPTED). */
+typedef struct {
+    PyThreadState *tstate;
+} released_gil;
+
+static int poll_signals(void *ctx)
+{
+    released_gil *g = ctx;
+    PyEval_RestoreThread(g->tstate);
+    int stop = PyErr_CheckSignals() < 0;
+    g->tstate = PyEval_SaveThread();
+    return stop;
+}
+
 /* ---- status codes -> exceptions (the one place) ---- */
 
 /* Raise the exception for status; t is the time reached (NaN if none).
@@ -37,6 +55,10 @@ static PyObject *raise_status(int status, const char *where, double t)
     switch (status) {
     case RF_ERR_NOMEM:
         return PyErr_NoMemory();
+    case RF_ERR_INTERRUPTED: /* poll_signals left the handler's exception set */
+        if (!PyErr_Occurred())
+            PyErr_SetNone(PyExc_KeyboardInterrupt);
+        return NULL;
     case RF_ERR_BAD_INPUT:
         PyErr_Format(InputError, "%s: %s", where, rf_status_message(status));
         return NULL;
@@ -343,11 +365,14 @@ static PyObject *py_solve_swing(PyObject *self, PyObject *args, PyObject *kwds)
             goto fail;
     }
 
-    Py_BEGIN_ALLOW_THREADS;
+    released_gil gil;
+    rf_interrupt interrupt = {poll_signals, &gil};
+    opts.interrupt = &interrupt;
+    gil.tstate = PyEval_SaveThread();
     status = rf_swing_solve(&model, data_of(y0), t0, t1, &opts, data_of(t_eval),
                             size_of(t_eval), y_out ? (double *)PyArray_DATA(y_out) : NULL,
                             t_eval ? NULL : &traj, &stats);
-    Py_END_ALLOW_THREADS;
+    PyEval_RestoreThread(gil.tstate);
     if (status != RF_OK) {
         raise_status(status, "solve_swing", stats.t);
         goto fail;
@@ -869,12 +894,14 @@ static PyObject *py_heightmap(PyObject *self, PyObject *args)
     owner = (PyArrayObject *)PyArray_SimpleNew(2, dims, NPY_LONG);
     if (!h || !cov || !owner)
         goto fail;
-    Py_BEGIN_ALLOW_THREADS;
+    released_gil gil;
+    rf_interrupt interrupt = {poll_signals, &gil};
+    gil.tstate = PyEval_SaveThread();
     status = rf_heightmap(&hd, n3 / 3, data_of(origin), data_of(axis), height_axis, sign,
                           size_of(u), data_of(u), size_of(v), data_of(v), fill,
                           (double *)PyArray_DATA(h), (unsigned char *)PyArray_DATA(cov),
-                          (long *)PyArray_DATA(owner));
-    Py_END_ALLOW_THREADS;
+                          (long *)PyArray_DATA(owner), &interrupt);
+    PyEval_RestoreThread(gil.tstate);
     if (status != RF_OK) {
         raise_status(status, "heightmap", NAN);
         goto fail;

@@ -373,8 +373,30 @@ static void test_single_pick(void)
     CHECK(load.cut_cache == NULL, "cache left attached");
 }
 
+static int stop_after(void *ctx)
+{
+    int *calls = ctx;
+    return ++*calls >= 3;
+}
+
+static void test_interrupt(void)
+{
+    rf_dopri5_options o = rf_dopri5_default_options();
+    int calls = 0;
+    rf_interrupt it = {stop_after, &calls};
+    o.interrupt = &it;
+    o.max_step = 1e-3;
+    double y0 = 1.0;
+    rf_dopri5_stats st;
+    int status = rf_dopri5_solve(1, rhs_decay, NULL, 0.0, &y0, 100.0, &o, NULL, 0, NULL, NULL, &st);
+    CHECK(status == RF_ERR_INTERRUPTED, "interrupt ignored (%d)", status);
+    CHECK(calls == 3 && st.naccept == 3 * 256, "polled %d times after %ld steps", calls, st.naccept);
+    CHECK(rf_interrupted(NULL) == 0, "a NULL poll interrupts");
+}
+
 int main(void)
 {
+    test_interrupt();
     test_single_pick();
     test_tableau();
     test_decay_convergence();

@@ -35,7 +35,7 @@ static void test_ball(void)
     double h[15];
     unsigned char cov[15];
     long owner[15];
-    int st = rf_heightmap(&BALL, 1, o, ax, 2, 1, 5, x, 3, y, -7.0, h, cov, owner);
+    int st = rf_heightmap(&BALL, 1, o, ax, 2, 1, 5, x, 3, y, -7.0, h, cov, owner, NULL);
     CHECK(st == RF_OK, "status %d", st);
     for (int j = 0; j < 3; j++) {
         for (int i = 0; i < 5; i++) {
@@ -49,7 +49,7 @@ static void test_ball(void)
         }
     }
     /* the floor (min Z) mirrors the roof */
-    st = rf_heightmap(&BALL, 1, o, ax, 2, -1, 5, x, 3, y, 0.0, h, cov, NULL);
+    st = rf_heightmap(&BALL, 1, o, ax, 2, -1, 5, x, 3, y, 0.0, h, cov, NULL, NULL);
     CHECK(st == RF_OK && fabs(h[1 * 5 + 2] - 1.5) < 1e-14, "floor %g", h[7]);
 }
 
@@ -75,19 +75,19 @@ static void test_bad_input(void)
     const double o[3] = {0.0, 0.0, 0.0}, ax[3] = {0.0, 2.0, 0.0}, ax1[3] = {0.0, 1.0, 0.0};
     double g[2] = {0.0, 1.0}, bad[2] = {1.0, 0.0}, h[4];
     unsigned char cov[4];
-    CHECK(rf_heightmap(&BALL, 1, o, ax, 2, 1, 2, g, 2, g, 0.0, h, cov, NULL) == RF_ERR_BAD_INPUT,
+    CHECK(rf_heightmap(&BALL, 1, o, ax, 2, 1, 2, g, 2, g, 0.0, h, cov, NULL, NULL) == RF_ERR_BAD_INPUT,
           "non-unit axis");
-    CHECK(rf_heightmap(&BALL, 1, o, ax1, 2, 1, 2, bad, 2, g, 0.0, h, cov, NULL) == RF_ERR_BAD_INPUT,
+    CHECK(rf_heightmap(&BALL, 1, o, ax1, 2, 1, 2, bad, 2, g, 0.0, h, cov, NULL, NULL) == RF_ERR_BAD_INPUT,
           "unsorted grid");
-    CHECK(rf_heightmap(&BALL, 1, o, ax1, 3, 1, 2, g, 2, g, 0.0, h, cov, NULL) == RF_ERR_BAD_INPUT,
+    CHECK(rf_heightmap(&BALL, 1, o, ax1, 3, 1, 2, g, 2, g, 0.0, h, cov, NULL, NULL) == RF_ERR_BAD_INPUT,
           "axis 3");
-    CHECK(rf_heightmap(&BALL, 1, o, ax1, 2, 0, 2, g, 2, g, 0.0, h, cov, NULL) == RF_ERR_BAD_INPUT,
+    CHECK(rf_heightmap(&BALL, 1, o, ax1, 2, 0, 2, g, 2, g, 0.0, h, cov, NULL, NULL) == RF_ERR_BAD_INPUT,
           "sign 0");
     rf_head_solid neg = BALL;
     neg.r1 = -1.0;
-    CHECK(rf_heightmap(&neg, 1, o, ax1, 2, 1, 2, g, 2, g, 0.0, h, cov, NULL) == RF_ERR_BAD_INPUT,
+    CHECK(rf_heightmap(&neg, 1, o, ax1, 2, 1, 2, g, 2, g, 0.0, h, cov, NULL, NULL) == RF_ERR_BAD_INPUT,
           "negative radius");
-    CHECK(rf_heightmap(&BALL, 0, NULL, NULL, 2, 1, 2, g, 2, g, 5.0, h, cov, NULL) == RF_OK &&
+    CHECK(rf_heightmap(&BALL, 0, NULL, NULL, 2, 1, 2, g, 2, g, 5.0, h, cov, NULL, NULL) == RF_OK &&
               h[0] == 5.0 && cov[3] == 0,
           "no poses: all fill");
 }
