@@ -184,6 +184,11 @@ int rf_cut_forces(const rf_pick_layout *L, const rf_cut_state *S, size_t n,
     for (size_t k = 0; k < n; k++) {
         rf_cut_force F;
         rf_cut_force_at(L, S, &cache, t[k], &F);
+        if (!isfinite(F.f_slew) || !isfinite(F.f_lift) || !isfinite(F.f_axial) ||
+            !isfinite(F.torque)) {
+            status = RF_ERR_NONFINITE; /* a force law that overflows */
+            break;
+        }
         if (f_slew)
             f_slew[k] = F.f_slew;
         if (f_lift)
@@ -196,5 +201,5 @@ int rf_cut_forces(const rf_pick_layout *L, const rf_cut_state *S, size_t n,
             n_engaged[k] = F.n_engaged;
     }
     rf_cut_cache_free(&cache);
-    return RF_OK;
+    return status;
 }

@@ -474,8 +474,14 @@ int rf_dopri5_solve(size_t n, rf_rhs_fn rhs, void *ctx, double t0,
         if (traj && (status = trajectory_push(traj, s->t, s->y)) != RF_OK)
             goto done;
         /* as solve_ivp: every t_eval <= t comes from this step's interpolant */
-        for (; t_eval && k < n_eval && t_eval[k] <= s->t; k++)
+        for (; t_eval && k < n_eval && t_eval[k] <= s->t; k++) {
             rf_dopri5_dense(s, t_eval[k], y_eval + k * n);
+            /* finite steps can still interpolate to inf - inf near overflow */
+            if (!all_finite(n, y_eval + k * n)) {
+                status = RF_ERR_NONFINITE;
+                goto done;
+            }
+        }
         if ((s->stats.naccept & 255) == 0 && rf_interrupted(opts->interrupt)) {
             status = RF_ERR_INTERRUPTED;
             goto done;

@@ -14,7 +14,7 @@ const char *rf_status_message(int status)
     case RF_ERR_MAX_STEPS:
         return "maximum number of steps reached";
     case RF_ERR_NONFINITE:
-        return "the state or its derivative became non-finite (inf or NaN)";
+        return "a computed value (state, derivative or load) became non-finite (inf or NaN)";
     case RF_ERR_LOAD_RANGE:
         return "load evaluated outside the time range of its samples";
     case RF_ERR_RHS:

@@ -89,8 +89,12 @@ int rf_load_moment(rf_load *load, double t, double *m)
         if (!(t >= ts[0] && t <= ts[load->n_samples - 1]))
             return RF_ERR_LOAD_RANGE;
         size_t i = sample_interval(load, t);
-        double w = (t - ts[i]) / (ts[i + 1] - ts[i]);
-        *m = ms[i] + w * (ms[i + 1] - ms[i]);
+        double span = ts[i + 1] - ts[i];
+        double w = isfinite(span) ? (t - ts[i]) / span /* else halves: no overflow near DBL_MAX */
+                                  : (0.5 * t - 0.5 * ts[i]) / (0.5 * ts[i + 1] - 0.5 * ts[i]);
+        double dm = ms[i + 1] - ms[i];
+        /* near DBL_MAX the difference overflows: the convex form cannot */
+        *m = isfinite(dm) ? ms[i] + w * dm : (1.0 - w) * ms[i] + w * ms[i + 1];
         return RF_OK;
     }
     if (load->kind == RF_LOAD_CUTTING) {
@@ -129,8 +133,11 @@ int rf_load_moment_many(rf_load *load, size_t n, const double *restrict t, doubl
     int status = rf_load_check(load);
     if (status == RF_OK)
         status = attach_cache(load, &cache);
-    for (size_t i = 0; status == RF_OK && i < n; i++)
+    for (size_t i = 0; status == RF_OK && i < n; i++) {
         status = rf_load_moment(load, t[i], m + i);
+        if (status == RF_OK && !isfinite(m[i]))
+            status = RF_ERR_NONFINITE; /* e.g. harmonics that overflow */
+    }
     detach_cache(load, &cache);
     return status;
 }

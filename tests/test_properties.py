@@ -30,8 +30,10 @@ def test_roof_profile_invariants(head, lift, step, n, swing):
     prof = rf.roof_profile(cfg, n_cuts=n, swing=sw)
     try:
         m = prof.metrics()
-    except rf.errors.InputError as exc:  # a step longer than the head leaves gaps: a clear error
-        assert "not covered" in str(exc)
+    except rf.errors.InputError as exc:
+        # documented refusals of the default interval: gaps between cuts (a step longer than
+        # the head) or crests out of order (tilted, large crowns); the message says what to do
+        assert "not covered" in str(exc) or "pass interval=" in str(exc)
         hypothesis.reject()
     values = [m.R_max, m.R_avg, m.Ra, m.Rq, m.Rp, m.Rv, m.Rz, m.Rt, m.Rsk, m.Rku]
     assert all(math.isfinite(v) for v in values)

@@ -1,0 +1,134 @@
+"""Fuzz the C extension's entry points with atheris (coverage-guided, libFuzzer).
+
+Every entry point gets arrays and scalars decoded from the fuzzer's bytes,
+including NaN, inf, huge and negative values, wrong shapes and lengths.
+Allowed outcomes: a result, or an exception from roadform.errors (or the
+ValueError/TypeError of argument parsing); a crash, a hang, another exception
+or NaN in a result is a finding.  Sizes and step limits are capped so that
+one input runs in milliseconds.
+
+    python fuzz/fuzz_core.py -max_total_time=60           # a short run (CI)
+    python fuzz/fuzz_core.py -max_total_time=3600 corpus/  # a long run; keep the corpus
+Crashers are written as crash-*; turn each into a case in
+tests/test_fuzz_regressions.py.  atheris instruments the Python harness only
+(the C core is not built with -fsanitize=fuzzer), so the search is guided by
+the harness's branches: for the C code it is a fast random test.
+"""
+
+import sys
+
+import atheris
+
+with atheris.instrument_imports():
+    import numpy as np
+
+    from roadform import _core
+    from roadform.errors import RoadformError
+
+SPECIAL = [0.0, -0.0, 1.0, -1.0, 1e-300, -1e-300, 1e300, -1e300, float("inf"), float("-inf"), float("nan"),
+           0.5, 2.0, 1e-3, 100.0]
+ALLOWED = (RoadformError, ValueError, TypeError, OverflowError, MemoryError)
+
+
+def floats(fdp, n):
+    out = []
+    for _ in range(n):
+        if fdp.ConsumeBool():
+            out.append(SPECIAL[fdp.ConsumeIntInRange(0, len(SPECIAL) - 1)])
+        else:
+            out.append(fdp.ConsumeRegularFloat())
+    return out
+
+
+def array(fdp, max_len=16):
+    return np.array(floats(fdp, fdp.ConsumeIntInRange(0, max_len)), dtype=float)
+
+
+def maybe(fdp, value):
+    return None if fdp.ConsumeIntInRange(0, 7) == 0 else value
+
+
+def check_finite(result):
+    for item in result if isinstance(result, tuple) else (result,):
+        if isinstance(item, np.ndarray) and item.dtype.kind == "f" and item.size and not np.all(np.isfinite(item)):
+            raise AssertionError("non-finite values in a result")
+
+
+def fuzz_solve_swing(fdp):
+    J, c, k, t0, t1, rtol, atol, max_step, first = floats(fdp, 9)
+    kw = dict(t_eval=maybe(fdp, array(fdp)), rtol=rtol, atol=atol, max_step=max_step, first_step=first,
+              max_steps=fdp.ConsumeIntInRange(1, 2000))
+    choice = fdp.ConsumeIntInRange(0, 2)
+    if choice == 0:
+        kw.update(constant=floats(fdp, 1)[0], amplitude=array(fdp, 3), omega=array(fdp, 3), phase=array(fdp, 3))
+    elif choice == 1:
+        kw.update(sample_t=array(fdp), sample_m=array(fdp))
+    else:
+        n = fdp.ConsumeIntInRange(0, 6)
+        kw.update(layout=tuple(array(fdp, n) if fdp.ConsumeBool() else np.array(floats(fdp, n)) for _ in range(6)),
+                  cut=tuple(floats(fdp, 11)) + (fdp.ConsumeIntInRange(0, 2**40),),
+                  boom_length=floats(fdp, 1)[0], axial_arm=floats(fdp, 1)[0])
+    y0 = array(fdp, 3)
+    check_finite(_core.solve_swing(J, c, k, y0, t0, t1, **kw))
+
+
+def fuzz_load_and_forces(fdp):
+    t = array(fdp, 32)
+    if fdp.ConsumeBool():
+        check_finite(_core.load_moment(t, sample_t=array(fdp), sample_m=array(fdp)))
+    else:
+        n = fdp.ConsumeIntInRange(0, 6)
+        layout = tuple(np.array(floats(fdp, n)) for _ in range(6))
+        cut = tuple(floats(fdp, 11)) + (fdp.ConsumeIntInRange(0, 2**40),)
+        check_finite(_core.cut_forces(t, layout, cut))
+
+
+def fuzz_heightmap(fdp):
+    head = tuple(floats(fdp, 5))
+    n = fdp.ConsumeIntInRange(0, 4)
+    origin, axis = np.array(floats(fdp, 3 * n)), np.array(floats(fdp, 3 * n))
+    u, v = array(fdp, 12), array(fdp, 12)
+    args = (head, origin, axis, fdp.ConsumeIntInRange(-1, 3), fdp.ConsumeIntInRange(-2, 2), u, v)
+    try:
+        _core.heightmap(*args, floats(fdp, 1)[0])
+    except TypeError:
+        _core.heightmap(*args)
+
+
+def fuzz_kinematics(fdp):
+    machine = tuple(floats(fdp, 8))
+    n = fdp.ConsumeIntInRange(0, 8)
+    a = [np.array(floats(fdp, n)) for _ in range(4)]
+    if fdp.ConsumeBool():
+        _core.fk(machine, *a, array(fdp, 4), array(fdp, 4))
+    elif fdp.ConsumeBool():
+        _core.ik_xz(machine, floats(fdp, 1)[0], *a)
+    else:
+        _core.ik_xyz(machine, *floats(fdp, 3), *a)
+
+
+def fuzz_envelope(fdp):
+    outline = array(fdp, 40)
+    n = fdp.ConsumeIntInRange(0, 6)
+    arrs = [np.array(floats(fdp, n)) for _ in range(3)]
+    raw = _core.envelope(outline, *arrs)
+    if isinstance(raw, tuple) and len(raw) >= 4 and fdp.ConsumeBool():
+        kind, y0, y1, params = raw[:4]
+        _core.envelope_eval(np.asarray(kind, dtype=float), y0, y1, np.ravel(params), array(fdp, 8))
+
+
+TARGETS = [fuzz_solve_swing, fuzz_load_and_forces, fuzz_heightmap, fuzz_kinematics, fuzz_envelope]
+
+
+def test_one_input(data):
+    fdp = atheris.FuzzedDataProvider(data)
+    target = TARGETS[fdp.ConsumeIntInRange(0, len(TARGETS) - 1)]
+    try:
+        target(fdp)
+    except ALLOWED:
+        pass
+
+
+if __name__ == "__main__":
+    atheris.Setup(sys.argv, test_one_input)
+    atheris.Fuzz()
