@@ -20,7 +20,7 @@ heads = st.builds(
     st.floats(0.2, 0.6), st.floats(40.0, 100.0), st.floats(50.0, 90.0), st.floats(0.3, 0.9))
 
 
-@settings(max_examples=40, deadline=None)
+@settings(max_examples=40, deadline=None, derandomize=True)  # reproducible in CI
 @given(head=heads, lift=st.floats(0.0, 60.0), step=st.floats(0.1, 1.0), n=st.integers(4, 10),
        swing=st.lists(st.floats(-0.05, 0.1), min_size=10, max_size=10))
 def test_roof_profile_invariants(head, lift, step, n, swing):
@@ -54,7 +54,7 @@ def test_roof_profile_invariants(head, lift, step, n, swing):
         assert np.all(upper >= z[inside] - 1e-6)
 
 
-@settings(max_examples=40, deadline=None)
+@settings(max_examples=40, deadline=None, derandomize=True)  # reproducible in CI
 @given(mass=st.floats(100.0, 1e4), length=st.floats(1.0, 6.0), beta=st.floats(1e8, 3e9),
        c_h=st.floats(0.0, 1e6), m0=st.floats(-1e6, 1e6), amp=st.floats(0.0, 1e6), f=st.floats(0.0, 50.0),
        rtol=st.sampled_from([1e-3, 1e-6, 1e-9]))
