@@ -173,7 +173,8 @@ void rf_cut_force_at(const rf_pick_layout *L, const rf_cut_state *S, rf_cut_cach
 
 int rf_cut_forces(const rf_pick_layout *L, const rf_cut_state *S, size_t n,
                   const double *restrict t, double *restrict f_slew, double *restrict f_lift,
-                  double *restrict f_axial, double *restrict torque, double *restrict n_engaged)
+                  double *restrict f_axial, double *restrict torque, double *restrict n_engaged,
+                  const rf_interrupt *interrupt)
 {
     rf_cut_cache cache;
     int status = rf_cut_check(L, S);
@@ -182,6 +183,10 @@ int rf_cut_forces(const rf_pick_layout *L, const rf_cut_state *S, size_t n,
     if ((status = rf_cut_cache_init(&cache, L, S)) != RF_OK)
         return status;
     for (size_t k = 0; k < n; k++) {
+        if ((k & 65535) == 65535 && rf_interrupted(interrupt)) {
+            status = RF_ERR_INTERRUPTED;
+            break;
+        }
         rf_cut_force F;
         rf_cut_force_at(L, S, &cache, t[k], &F);
         if (!isfinite(F.f_slew) || !isfinite(F.f_lift) || !isfinite(F.f_axial) ||

@@ -27,6 +27,8 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "rf_status.h"
+
 typedef struct {
     size_t n_picks;
     const double *axial;     /* y4_i, m, <= 0 */
@@ -87,9 +89,11 @@ double rf_hetero_factor(uint64_t seed, uint64_t pick, int64_t chip, double sigma
 void rf_cut_force_at(const rf_pick_layout *layout, const rf_cut_state *state, rf_cut_cache *cache,
                      double t, rf_cut_force *out);
 
-/* Resultants at n times into the arrays (each n long; any may be NULL). */
+/* Resultants at n times into the arrays (each n long; any may be NULL).
+ * interrupt (may be NULL) is polled every 65536 times. */
 int rf_cut_forces(const rf_pick_layout *layout, const rf_cut_state *state, size_t n,
                   const double *restrict t, double *restrict f_slew, double *restrict f_lift,
-                  double *restrict f_axial, double *restrict torque, double *restrict n_engaged);
+                  double *restrict f_axial, double *restrict torque, double *restrict n_engaged,
+                  const rf_interrupt *interrupt);
 
 #endif /* RF_CUTTING_H */

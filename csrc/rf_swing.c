@@ -127,14 +127,18 @@ static void detach_cache(rf_load *load, rf_cut_cache *cache)
     }
 }
 
-int rf_load_moment_many(rf_load *load, size_t n, const double *restrict t, double *restrict m)
+int rf_load_moment_many(rf_load *load, size_t n, const double *restrict t, double *restrict m,
+                        const rf_interrupt *interrupt)
 {
     rf_cut_cache cache;
     int status = rf_load_check(load);
     if (status == RF_OK)
         status = attach_cache(load, &cache);
     for (size_t i = 0; status == RF_OK && i < n; i++) {
-        status = rf_load_moment(load, t[i], m + i);
+        if ((i & 65535) == 65535 && rf_interrupted(interrupt))
+            status = RF_ERR_INTERRUPTED;
+        else
+            status = rf_load_moment(load, t[i], m + i);
         if (status == RF_OK && !isfinite(m[i]))
             status = RF_ERR_NONFINITE; /* e.g. harmonics that overflow */
     }

@@ -55,8 +55,9 @@ int rf_load_check(const rf_load *load);
 /* Moment at time t into *m.  RF_ERR_LOAD_RANGE outside a sampled load's span. */
 int rf_load_moment(rf_load *load, double t, double *m);
 
-/* Moment at n times (batch). */
-int rf_load_moment_many(rf_load *load, size_t n, const double *restrict t, double *restrict m);
+/* Moment at n times (batch); interrupt (may be NULL) is polled every 65536 times. */
+int rf_load_moment_many(rf_load *load, size_t n, const double *restrict t, double *restrict m,
+                        const rf_interrupt *interrupt);
 
 typedef struct {
     double inertia;   /* J, kg m^2, > 0 */

@@ -435,9 +435,12 @@ static PyObject *py_load_moment(PyObject *self, PyObject *args, PyObject *kwds)
     m = (PyArrayObject *)PyArray_SimpleNew(1, PyArray_DIMS(t), NPY_DOUBLE);
     if (!m)
         goto fail;
-    Py_BEGIN_ALLOW_THREADS;
-    status = rf_load_moment_many(&load, size_of(t), data_of(t), (double *)PyArray_DATA(m));
-    Py_END_ALLOW_THREADS;
+    released_gil gil;
+    rf_interrupt interrupt = {poll_signals, &gil};
+    gil.tstate = PyEval_SaveThread();
+    status = rf_load_moment_many(&load, size_of(t), data_of(t), (double *)PyArray_DATA(m),
+                                 &interrupt);
+    PyEval_RestoreThread(gil.tstate);
     if (status != RF_OK) {
         raise_status(status, "load_moment", NAN);
         goto fail;
@@ -479,12 +482,14 @@ static PyObject *py_cut_forces(PyObject *self, PyObject *args)
         if (!out[i])
             goto fail;
     }
-    Py_BEGIN_ALLOW_THREADS;
+    released_gil gil;
+    rf_interrupt interrupt = {poll_signals, &gil};
+    gil.tstate = PyEval_SaveThread();
     status = rf_cut_forces(&la.layout, &la.cut, size_of(t), data_of(t),
                            (double *)PyArray_DATA(out[0]), (double *)PyArray_DATA(out[1]),
                            (double *)PyArray_DATA(out[2]), (double *)PyArray_DATA(out[3]),
-                           (double *)PyArray_DATA(out[4]));
-    Py_END_ALLOW_THREADS;
+                           (double *)PyArray_DATA(out[4]), &interrupt);
+    PyEval_RestoreThread(gil.tstate);
     if (status != RF_OK) {
         raise_status(status, "cut_forces", NAN);
         goto fail;

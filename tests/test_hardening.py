@@ -112,3 +112,16 @@ def test_memory_stays_flat_over_many_calls():
         every_entry_point()
     grown = rss_bytes() - before
     assert grown < 8e6, f"RSS grew by {grown / 1e6:.1f} MB over 300 rounds"
+
+
+@pytest.mark.skipif(os.name != "posix", reason="POSIX signals")
+def test_ctrl_c_stops_a_long_batch_of_load_evaluations():
+    t = np.linspace(0.0, 1e4, 20_000_000)  # about 20 s of pick-model evaluations
+    timer = interrupt_after(0.3)
+    start = time.monotonic()
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            LOAD.moment(t)
+    finally:
+        timer.cancel()
+    assert time.monotonic() - start < 3.0

@@ -369,7 +369,7 @@ static void test_single_pick(void)
     double m;
     CHECK(rf_load_moment(&load, 0.0, &m) == RF_ERR_BAD_INPUT, "uncached cutting load evaluated");
     double t2[2] = {0.0, 0.1}, m2[2];
-    CHECK(rf_load_moment_many(&load, 2, t2, m2) == RF_OK, "batch moment failed");
+    CHECK(rf_load_moment_many(&load, 2, t2, m2, NULL) == RF_OK, "batch moment failed");
     CHECK(load.cut_cache == NULL, "cache left attached");
 }
 
