@@ -28,7 +28,6 @@ import math
 import numbers
 import warnings
 from dataclasses import dataclass, replace
-from functools import cached_property
 from typing import Any
 
 import numpy as np

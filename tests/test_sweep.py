@@ -1,7 +1,6 @@
 """Sweeps: equal to direct calls, the same on every executor, resumable after a real kill."""
 
 import json
-import os
 import signal
 import subprocess
 import sys
