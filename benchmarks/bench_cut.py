@@ -12,7 +12,6 @@ import argparse
 import os
 import platform
 import sys
-import time
 
 import numpy as np
 import scipy
@@ -23,17 +22,9 @@ from roadform.presets import EBZ200
 
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "tests"))
 import twin_load  # noqa: E402
+from _timing import best_time  # noqa: E402  (benchmarks/ is on sys.path when run as a script)
 
 T_END = 5.0
-
-
-def best_time(fn, repeat):
-    best, out = np.inf, None
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        out = fn()
-        best = min(best, time.perf_counter() - t0)
-    return best, out
 
 
 def main():

@@ -28,17 +28,9 @@ import numpy as np
 
 import roadform as rf
 from roadform.presets import EBZ200
+from _timing import best_time  # noqa: E402  (benchmarks/ is on sys.path when run as a script)
 
 RESOLUTION = 1e-4  # m, the brute force's outline sampling and grid step
-
-
-def best_time(fn, repeat):
-    best, out = np.inf, None
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        out = fn()
-        best = min(best, time.perf_counter() - t0)
-    return best, out
 
 
 def section_ring(head, spacing):

@@ -11,7 +11,6 @@ for a one-harmonic and a two-harmonic load.
 
 import argparse
 import platform
-import time
 
 import numpy as np
 import scipy
@@ -19,6 +18,7 @@ from scipy.integrate import solve_ivp
 
 import roadform as rf
 from roadform.presets import EBZ200
+from _timing import best_time  # noqa: E402  (benchmarks/ is on sys.path when run as a script)
 
 LOADS = {
     "one harmonic": rf.HarmonicLoad(constant=2.0e5, amplitudes=[1.0e5], frequencies=[2.3]),
@@ -27,15 +27,6 @@ LOADS = {
 }
 T_SPAN = (0.0, 2.0)
 RTOL, ATOL = 1e-8, 1e-12
-
-
-def best_time(fn, repeat):
-    best = np.inf
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        out = fn()
-        best = min(best, time.perf_counter() - t0)
-    return best, out
 
 
 def compare(load, repeat):

@@ -10,7 +10,7 @@ endif
 BUILD ?= build
 
 CORE_SRC = rf_status.c rf_dopri5.c rf_swing.c rf_cutting.c rf_kinematics.c rf_envelope.c rf_heightmap.c
-CORE_HDR = $(wildcard *.h)
+CORE_HDR = $(wildcard *.h) tests/check.h
 
 .PHONY: test clean
 test: $(BUILD)/test_core $(BUILD)/test_geometry $(BUILD)/test_surface

@@ -190,6 +190,14 @@ def run_preset(args: argparse.Namespace) -> int:
     return 0
 
 
+def _add_run_options(parser: argparse.ArgumentParser) -> None:
+    """Options of the main job, shared by 'swing' and 'simulate'."""
+    parser.add_argument("--duration", type=float, default=5.0, help="simulated time, s (default 5)")
+    parser.add_argument("--rtol", type=float, default=1e-6, help="relative tolerance (default 1e-6)")
+    parser.add_argument("--out", default="roadform-out", help="output folder (default roadform-out)")
+    parser.add_argument("--no-plot", action="store_true", help="do not save plots")
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="roadform",
@@ -207,20 +215,14 @@ def build_parser() -> argparse.ArgumentParser:
     source.add_argument("--preset", default="ebz200", choices=sorted(PRESETS),
                         help="built-in configuration (default: ebz200)")
     source.add_argument("--config", metavar="FILE.toml", help="configuration file")
-    swing.add_argument("--duration", type=float, default=5.0, help="simulated time, s (default 5)")
-    swing.add_argument("--rtol", type=float, default=1e-6, help="relative tolerance (default 1e-6)")
-    swing.add_argument("--out", default="roadform-out", help="output folder (default roadform-out)")
-    swing.add_argument("--no-plot", action="store_true", help="do not save a plot")
+    _add_run_options(swing)
     swing.set_defaults(func=run_swing)
 
     simulate = sub.add_parser("simulate", help="the main job on a configuration file",
                               description="Run the main job (dynamics, pick load, swing, roof profile) "
                                           "on CONFIG.toml (write one with 'roadform preset ebz200').")
     simulate.add_argument("config", metavar="CONFIG.toml")
-    simulate.add_argument("--duration", type=float, default=5.0, help="simulated time, s (default 5)")
-    simulate.add_argument("--rtol", type=float, default=1e-6, help="relative tolerance (default 1e-6)")
-    simulate.add_argument("--out", default="roadform-out", help="output folder (default roadform-out)")
-    simulate.add_argument("--no-plot", action="store_true", help="do not save plots")
+    _add_run_options(simulate)
     simulate.set_defaults(func=run_simulate)
 
     repro = sub.add_parser("reproduce", help="the paper's study: report.md and Figs. 4, 5, 9, 10, 11",

@@ -17,21 +17,7 @@
 #define M_PI 3.14159265358979323846
 #endif
 
-static int n_pass = 0, n_fail = 0;
-
-#define CHECK(cond, ...)                                                                   \
-    do {                                                                                   \
-        if (cond) {                                                                        \
-            n_pass++;                                                                      \
-        } else {                                                                           \
-            n_fail++;                                                                      \
-            printf("FAIL %s:%d: ", __FILE__, __LINE__);                                    \
-            printf(__VA_ARGS__);                                                           \
-            printf("\n");                                                                  \
-        }                                                                                  \
-    } while (0)
-
-#define CLOSE(a, b, tol) (fabs((a) - (b)) <= (tol))
+#include "check.h"
 
 /* EBZ200 of the paper, Sec. 6 (m) */
 static const rf_machine EBZ200 = {0.0, 3.0, 0.7, 2.47, 1.775, 1.0, 0.519, 0.087};

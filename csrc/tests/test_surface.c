@@ -8,19 +8,8 @@
 #include "../rf_heightmap.h"
 #include "../rf_status.h"
 
-static int n_pass = 0, n_fail = 0;
+#include "check.h"
 
-#define CHECK(cond, ...)                                                                   \
-    do {                                                                                   \
-        if (cond) {                                                                        \
-            n_pass++;                                                                      \
-        } else {                                                                           \
-            n_fail++;                                                                      \
-            printf("FAIL %s:%d: ", __FILE__, __LINE__);                                    \
-            printf(__VA_ARGS__);                                                           \
-            printf("\n");                                                                  \
-        }                                                                                  \
-    } while (0)
 
 /* a ball-only head (no cone): r1 = 0.5, whole ball */
 static const rf_head_solid BALL = {0.5, -1.0, 0.0, -1.0, 0.0};
