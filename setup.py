@@ -20,7 +20,7 @@ if sys.platform == "win32":
 else:
     # C99 for restrict/isfinite; warnings on, and kept clean (tests/test_c_core.py
     # compiles every source with -Werror).
-    extra_compile_args = ["-std=c99", "-O2", "-Wall", "-Wextra"]
+    extra_compile_args = ["-std=c99", "-O3", "-fno-math-errno", "-Wall", "-Wextra"]
 
 core = Extension(
     "roadform._core",

@@ -141,7 +141,7 @@ static int circle_circle(const double *a, const double *b, double *t)
  * each sub-interval and fuses equal neighbours. */
 static int crossings(const rf_piece *a, const rf_piece *b, double u, double v, double *out)
 {
-    double t[4];
+    double t[4] = {0.0, 0.0, 0.0, 0.0}; /* -O3 cannot see that only t[0..n) is read */
     int n = 0;
     if (a->kind == RF_PRIM_SEGMENT && b->kind == RF_PRIM_SEGMENT) {
         /* the difference of two lines is linear: one root by interpolation */

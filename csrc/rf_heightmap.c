@@ -246,6 +246,110 @@ static double disc_extent(double r, double ui)
     return r * sqrt(s > 0.0 ? s : 0.0);
 }
 
+/* Function multiversioning: the row kernel below is plain C that GCC
+ * vectorises; on x86-64 Linux it is also built for AVX2 and AVX-512 and the
+ * loader picks the widest the CPU has (the results are the same bits: no
+ * FMA contraction under -std=c99, and the same operations in the same order). */
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__) && \
+    !defined(RF_NO_CLONES)
+#define RF_VECTOR_CLONES __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
+#else
+#define RF_VECTOR_CLONES
+#endif
+
+/* Row constants of one pose for the branch-free kernel. */
+typedef struct {
+    double ou, oh, yuv, yy;          /* O4, Y uv and Y^2 of the row */
+    double uu, inv_uh;               /* boom axis component along u, 1/uh */
+    double a1, r1_uh, r1_uh2, two_r1; /* crown: slab [a1, 0], B = r1 uh, 2 r1 */
+    double alo, ahi, uh, c0k, kk, two_c0k, c0c0, a_cone, inv_a; /* cone */
+} row_consts;
+
+/* z-buffer of one pose along one grid row, nodes i0 <= i < i1: the same
+ * closed form as solid_top for the common case (uh != 0 and a cone that is
+ * a well-conditioned quadratic, A >= 0.5), written without branches so
+ * that it vectorises.  A miss gives -inf, which never beats the buffer. */
+/* Top of one piece on the line through a node (branch-free quad_top for
+ * A >= 0.5): slab [alo, ahi] in a, the quadratic's roots (-B -+ s) inv_a;
+ * -inf on a miss. */
+static inline double piece_top(double b0, double alo, double ahi, double inv_uh, double B,
+                               double disc, double inv_a)
+{
+    const double ta = (alo - b0) * inv_uh, tb = (ahi - b0) * inv_uh;
+    const double tlo = ta < tb ? ta : tb, thi = ta < tb ? tb : ta;
+    const double s = sqrt(disc >= 0.0 ? disc : 0.0);
+    double lo = (-B - s) * inv_a, hi = (-B + s) * inv_a;
+    lo = lo > tlo ? lo : tlo;
+    hi = hi < thi ? hi : thi;
+    return (disc >= 0.0) & (lo <= hi) ? hi : -HUGE_VAL;
+}
+
+/* z-buffer of one pose along one grid row, nodes i0 <= i < i1: the same
+ * closed form as solid_top for the common case (uh != 0 and a cone that is
+ * a well-conditioned quadratic, A >= 0.5), written without branches so
+ * that it vectorises.  A miss gives -inf, which never beats the buffer. */
+RF_VECTOR_CLONES
+static void row_top(const row_consts *restrict rc, int has_cone, const double *restrict u,
+                    size_t i0, size_t i1, double *restrict hrow, long *restrict orow, long pose)
+{
+    const double ou = rc->ou, oh = rc->oh, yuv = rc->yuv, yy = rc->yy, uu = rc->uu;
+    const double inv_uh = rc->inv_uh, a1 = rc->a1, bc = rc->r1_uh, bc2 = rc->r1_uh2;
+    const double two_r1 = rc->two_r1, alo = rc->alo, ahi = rc->ahi, uh = rc->uh;
+    const double c0k = rc->c0k, kk = rc->kk, two_c0k = rc->two_c0k, c0c0 = rc->c0c0;
+    const double a_cone = rc->a_cone, inv_a = rc->inv_a;
+    if (has_cone) {
+        for (size_t i = i0; i < i1; i++) {
+            const double X = u[i] - ou;
+            const double b0 = X * uu + yuv, rr = X * X + yy;
+            /* crown ball: A = 1, B = r1 uh, C = rr + 2 r1 b0; slab a1 <= a <= 0 */
+            const double tc = piece_top(b0, a1, 0.0, inv_uh, bc, bc2 - (rr + two_r1 * b0), 1.0);
+            const double B = uh * (c0k - kk * b0);
+            const double C = rr - kk * b0 * b0 + two_c0k * b0 - c0c0;
+            const double tk = piece_top(b0, alo, ahi, inv_uh, B, B * B - a_cone * C, inv_a);
+            const double top = tk > tc ? tk : tc;
+            const double z = oh + top, cur = hrow[i];
+            const int better = z > cur;
+            hrow[i] = better ? z : cur;
+            orow[i] = better ? pose : orow[i];
+        }
+    } else {
+        for (size_t i = i0; i < i1; i++) {
+            const double X = u[i] - ou;
+            const double b0 = X * uu + yuv, rr = X * X + yy;
+            const double tc = piece_top(b0, a1, 0.0, inv_uh, bc, bc2 - (rr + two_r1 * b0), 1.0);
+            const double z = oh + tc, cur = hrow[i];
+            const int better = z > cur;
+            hrow[i] = better ? z : cur;
+            orow[i] = better ? pose : orow[i];
+        }
+    }
+}
+
+/* Scalar z-buffer along one row for the poses the kernel does not take. */
+static void row_top_general(const rf_head_solid *hd, const cone_piece *cp, int has_cone,
+                            const pose_frame *f, const double *u, size_t i0, size_t i1, double Y,
+                            double *hrow, long *orow, long pose)
+{
+    for (size_t i = i0; i < i1; i++) {
+        double t;
+        if (!solid_top(hd, cp, has_cone, f, u[i] - f->ou, Y, &t))
+            continue;
+        const double z = f->oh + t;
+        if (z > hrow[i]) {
+            hrow[i] = z;
+            orow[i] = pose;
+        }
+    }
+}
+
+/* Half-width of the section of a ball (centre offset d from the row, squared
+ * radius r2) by a grid row, or -1 if the row misses it. */
+static double ball_halfwidth(double r2, double d)
+{
+    const double w2 = r2 - d * d;
+    return w2 >= 0.0 ? sqrt(w2) : -1.0;
+}
+
 int rf_heightmap(const rf_head_solid *head, size_t n, const double *restrict origin,
                  const double *restrict axis, int height_axis, int sign, size_t nu,
                  const double *restrict u, size_t nv, const double *restrict v, double fill,
@@ -256,7 +360,7 @@ int rf_heightmap(const rf_head_solid *head, size_t n, const double *restrict ori
         (sign != 1 && sign != -1) || nu == 0 || nv == 0 || !u || !v || !h || !covered ||
         (n > 0 && (!origin || !axis)) || !sorted(u, nu) || !sorted(v, nv))
         return RF_ERR_BAD_INPUT;
-    if (nu > ((size_t)-1) / nv)
+    if (nu > ((size_t)-1) / nv || nu * nv > ((size_t)-1) / sizeof(long))
         return RF_ERR_BAD_INPUT;
     const size_t nn = nu * nv;
     cone_piece cp;
@@ -268,42 +372,43 @@ int rf_heightmap(const rf_head_solid *head, size_t n, const double *restrict ori
         if (!make_frame(origin + 3 * p, axis + 3 * p, height_axis, sign, &cp, &f))
             return RF_ERR_BAD_INPUT;
     }
+    /* the kernel always records the owner; without a caller's array it goes
+     * to scratch */
+    long *own = owner ? owner : malloc(nn * sizeof(long));
+    if (!own)
+        return RF_ERR_NOMEM;
     for (size_t i = 0; i < nn; i++) {
         h[i] = -HUGE_VAL;
-        covered[i] = 0;
-        if (owner)
-            owner[i] = -1;
+        own[i] = -1;
     }
     const int iu = AXIS_U[height_axis], iv = AXIS_V[height_axis];
+    int status = RF_OK;
     for (size_t p = 0; p < n; p++) {
-        if ((p & 63) == 63 && rf_interrupted(interrupt))
-            return RF_ERR_INTERRUPTED;
+        if ((p & 63) == 63 && rf_interrupted(interrupt)) {
+            status = RF_ERR_INTERRUPTED;
+            goto done;
+        }
         const double *o = origin + 3 * p, *ax = axis + 3 * p;
         pose_frame f;
         make_frame(o, ax, height_axis, sign, &cp, &f);
         /* Bounding box of the solid: the crown ball about Oj and the frustum,
          * the convex hull of its two end discs (at a1 and a2). */
-        double lo_u, hi_u, lo_v, hi_v, top;
+        double lo_u, hi_u, lo_v, hi_v;
         {
             const double cu = f.ou - head->r1 * f.uu, cv = f.ov - head->r1 * f.uv;
-            const double ch = f.oh - head->r1 * f.uh;
             lo_u = cu - head->r1;
             hi_u = cu + head->r1;
             lo_v = cv - head->r1;
             hi_v = cv + head->r1;
-            top = ch + head->r1;
             if (has_cone) {
                 const double as[2] = {head->a1, head->a2}, rs[2] = {head->r_c1, head->r_c2};
                 for (int e = 0; e < 2; e++) {
                     const double du = disc_extent(rs[e], ax[iu]), dv = disc_extent(rs[e], ax[iv]);
-                    const double dh = disc_extent(rs[e], ax[height_axis]);
                     const double pu = f.ou + as[e] * f.uu, pv = f.ov + as[e] * f.uv;
-                    const double ph = f.oh + as[e] * f.uh;
                     lo_u = fmin(lo_u, pu - du);
                     hi_u = fmax(hi_u, pu + du);
                     lo_v = fmin(lo_v, pv - dv);
                     hi_v = fmax(hi_v, pv + dv);
-                    top = fmax(top, ph + dh);
                 }
             }
         }
@@ -312,52 +417,59 @@ int rf_heightmap(const rf_head_solid *head, size_t n, const double *restrict ori
         const double pad_v = 1e-12 * (1.0 + fabs(lo_v) + fabs(hi_v));
         const size_t i0 = lower_index(u, nu, lo_u - pad_u), i1 = lower_index(u, nu, hi_u + pad_u);
         const size_t j0 = lower_index(v, nv, lo_v - pad_v), j1 = lower_index(v, nv, hi_v + pad_v);
-        /* Per-node bound for the z-buffer: the solid lies in the crown ball
-         * (r1 about Oj) and in a ball around the frustum (centre mid-way
-         * between its end discs, through their rims), so above a node it
-         * cannot rise higher than the taller of the two balls' tops there. */
+        /* Row spans: the solid lies in the crown ball (r1 about Oj) and in a
+         * ball around the frustum (centre mid-way between its end discs,
+         * through their rims), so on each row only the nodes within the two
+         * balls' sections can be hit. */
         const double cb_u = f.ou - head->r1 * f.uu, cb_v = f.ov - head->r1 * f.uv;
-        const double cb_h = f.oh - head->r1 * f.uh, cb_r2 = head->r1 * head->r1;
-        double fb_u = cb_u, fb_v = cb_v, fb_h = cb_h, fb_r2 = -1.0; /* no frustum: no ball */
+        const double cb_r2 = head->r1 * head->r1;
+        double fb_u = cb_u, fb_v = cb_v, fb_r2 = -1.0; /* no frustum: no ball */
         if (has_cone) {
             const double am = 0.5 * (head->a1 + head->a2), half = 0.5 * (head->a1 - head->a2);
             const double rr = fmax(head->r_c1, head->r_c2);
             fb_u = f.ou + am * f.uu;
             fb_v = f.ov + am * f.uv;
-            fb_h = f.oh + am * f.uh;
             fb_r2 = half * half + rr * rr;
         }
-        const double slack = 1e-12 * (1.0 + fabs(top));
+        const int fast = f.uh != 0.0 && (!has_cone || f.a_cone >= 0.5);
+        row_consts rc = {
+            .ou = f.ou, .oh = f.oh, .uu = f.uu, .inv_uh = f.inv_uh, .a1 = head->a1,
+            .r1_uh = head->r1 * f.uh, .two_r1 = 2.0 * head->r1, .alo = cp.alo, .ahi = cp.ahi,
+            .uh = f.uh, .c0k = cp.c0 * cp.k, .kk = cp.kk, .two_c0k = 2.0 * cp.c0 * cp.k,
+            .c0c0 = cp.c0 * cp.c0, .a_cone = f.a_cone,
+            .inv_a = f.a_cone != 0.0 ? 1.0 / f.a_cone : 0.0,
+        };
+        rc.r1_uh2 = rc.r1_uh * rc.r1_uh;
         for (size_t j = j0; j < j1 && j < nv; j++) {
+            const double wc = ball_halfwidth(cb_r2, v[j] - cb_v);
+            const double wf = ball_halfwidth(fb_r2, v[j] - fb_v);
+            if (wc < 0.0 && wf < 0.0)
+                continue;
+            const double s_lo = fmin(wc < 0.0 ? HUGE_VAL : cb_u - wc, wf < 0.0 ? HUGE_VAL : fb_u - wf);
+            const double s_hi = fmax(wc < 0.0 ? -HUGE_VAL : cb_u + wc, wf < 0.0 ? -HUGE_VAL : fb_u + wf);
+            size_t a = lower_index(u, nu, s_lo - pad_u), b = lower_index(u, nu, s_hi + pad_u);
+            a = a > i0 ? a : i0;
+            b = b < i1 ? b : i1;
+            if (a >= b)
+                continue;
             const double Y = v[j] - f.ov;
-            const double dcv2 = (v[j] - cb_v) * (v[j] - cb_v), dfv2 = (v[j] - fb_v) * (v[j] - fb_v);
-            double *hrow = h + j * nu;
-            unsigned char *crow = covered + j * nu;
-            for (size_t i = i0; i < i1 && i < nu; i++) {
-                /* z-buffer: this pose cannot rise above what is there already */
-                if (hrow[i] >= top + slack)
-                    continue;
-                const double dc2 = (u[i] - cb_u) * (u[i] - cb_u) + dcv2;
-                const double df2 = (u[i] - fb_u) * (u[i] - fb_u) + dfv2;
-                const double bc = dc2 <= cb_r2 ? cb_h + sqrt(cb_r2 - dc2) : -HUGE_VAL;
-                const double bf = df2 <= fb_r2 ? fb_h + sqrt(fb_r2 - df2) : -HUGE_VAL;
-                const double bound = fmax(bc, bf);
-                if (bound == -HUGE_VAL || hrow[i] >= bound + slack)
-                    continue; /* outside both balls, or already higher than this pose can reach */
-                double t;
-                if (!solid_top(head, &cp, has_cone, &f, u[i] - f.ou, Y, &t))
-                    continue;
-                const double z = f.oh + t;
-                crow[i] = 1;
-                if (z > hrow[i]) {
-                    hrow[i] = z;
-                    if (owner)
-                        owner[j * nu + i] = (long)p;
-                }
+            if (fast) {
+                rc.yuv = Y * f.uv;
+                rc.yy = Y * Y;
+                row_top(&rc, has_cone, u, a, b, h + j * nu, own + j * nu, (long)p);
+            } else {
+                row_top_general(head, &cp, has_cone, &f, u, a, b, Y, h + j * nu, own + j * nu,
+                                (long)p);
             }
         }
     }
-    for (size_t i = 0; i < nn; i++)
+    for (size_t i = 0; i < nn; i++) {
+        /* every hit is finite (the slabs bound t wherever the quadratic does not) */
+        covered[i] = h[i] > -HUGE_VAL;
         h[i] = covered[i] ? sign * h[i] : fill;
-    return RF_OK;
+    }
+done:
+    if (own != owner)
+        free(own);
+    return status;
 }

@@ -3,6 +3,7 @@
  * Prints one line per failed check and a closing "N passed, N failed" line.
  */
 #include <math.h>
+#include <stdint.h>
 #include <stdio.h>
 
 #include "../rf_heightmap.h"
@@ -81,11 +82,97 @@ static void test_bad_input(void)
           "no poses: all fill");
 }
 
+/* deterministic uniform numbers in [0, 1) */
+static double uniform(uint64_t *state)
+{
+    uint64_t z = (*state += 0x9E3779B97F4A7C15ull);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    return (double)((z ^ (z >> 31)) >> 11) * 0x1.0p-53;
+}
+
+/* The z-buffer (its vectorised row kernel for ordinary poses, the scalar
+ * path for horizontal and steep axes, and the per-row span culling) against
+ * the plain maximum over poses of rf_head_line at every node: the same
+ * closed form evaluated the same way, so h and owner agree exactly. */
+static void test_zbuffer_matches_line_maximum(void)
+{
+    /* crown 0.3 m, cone from r 0.25 at -0.1 m to r 0.15 at -0.7 m (k < 0) */
+    const rf_head_solid head = {0.3, -0.1, 0.2598076211353316, -0.7, 0.15};
+    enum { NP = 60, NU = 37, NV = 29 };
+    double o[3 * NP], ax[3 * NP], u[NU], v[NV];
+    uint64_t state = 12345;
+    for (int i = 0; i < NU; i++)
+        u[i] = -1.2 + 2.4 * i / (NU - 1);
+    for (int j = 0; j < NV; j++)
+        v[j] = -0.9 + 1.8 * j / (NV - 1) + 1e-3 * (j % 3); /* uneven spacing */
+    for (int p = 0; p < NP; p++) {
+        for (int c = 0; c < 3; c++)
+            o[3 * p + c] = 0.8 * (2.0 * uniform(&state) - 1.0);
+        double a[3];
+        if (p % 6 == 0) { /* axes with no component along one world axis: uh = 0 */
+            const double phi = 6.283185307179586 * uniform(&state);
+            a[0] = cos(phi);
+            a[1] = sin(phi);
+            a[2] = 0.0;
+            if (p % 12 == 0) {
+                a[2] = a[1];
+                a[1] = 0.0;
+            }
+        } else {
+            /* any direction, steep ones included (A < 0.5 for the cone) */
+            const double zc = 2.0 * uniform(&state) - 1.0, phi = 6.283185307179586 * uniform(&state);
+            const double rho = sqrt(1.0 - zc * zc);
+            a[0] = rho * cos(phi);
+            a[1] = rho * sin(phi);
+            a[2] = zc;
+        }
+        const double nrm = sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
+        for (int c = 0; c < 3; c++)
+            ax[3 * p + c] = a[c] / nrm;
+    }
+    static double h[NU * NV];
+    static unsigned char cov[NU * NV];
+    static long owner[NU * NV];
+    for (int axis = 0; axis < 3; axis++) {
+        for (int sign = -1; sign <= 1; sign += 2) {
+            int st = rf_heightmap(&head, NP, o, ax, axis, sign, NU, u, NV, v, -9.0, h, cov, owner,
+                                  NULL);
+            CHECK(st == RF_OK, "status %d", st);
+            int bad = 0, hits = 0;
+            for (int j = 0; j < NV; j++) {
+                for (int i = 0; i < NU; i++) {
+                    double best = -HUGE_VAL;
+                    long who = -1;
+                    for (int p = 0; p < NP; p++) {
+                        double lo, hi;
+                        if (!rf_head_line(&head, o + 3 * p, ax + 3 * p, axis, u[i], v[j], &lo, &hi))
+                            continue;
+                        const double z = sign > 0 ? hi : -lo;
+                        if (z > best) {
+                            best = z;
+                            who = p;
+                        }
+                    }
+                    const int k = j * NU + i;
+                    hits += who >= 0;
+                    if (who < 0 ? (cov[k] != 0 || h[k] != -9.0 || owner[k] != -1)
+                                : (cov[k] != 1 || h[k] != sign * best || owner[k] != who))
+                        bad++;
+                }
+            }
+            CHECK(bad == 0 && hits > NU * NV / 4, "axis %d sign %d: %d of %d nodes differ (%d hit)",
+                  axis, sign, bad, NU * NV, hits);
+        }
+    }
+}
+
 int main(void)
 {
     test_ball();
     test_cylinder_walls();
     test_bad_input();
+    test_zbuffer_matches_line_maximum();
     printf("%d passed, %d failed\n", n_pass, n_fail);
     return n_fail != 0;
 }
