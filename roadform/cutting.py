@@ -32,6 +32,7 @@ from typing import Any
 
 import numpy as np
 
+from ._checks import in_range, positive, real
 from . import _core
 from .config import Material, RoadheaderConfig
 from .errors import ParameterError, ParameterTypeError
@@ -40,15 +41,6 @@ from .picks import PickLayout
 __all__ = ["ForceLaw", "LinearLaw", "EvansLaw", "GoktanLaw", "RoxboroughLiuLaw", "law_from_material", "CuttingLoad",
            "CutForces", "ResonanceWarning", "forcing_lines", "LoadCalibration",
            "calibrate_swing_range"]
-
-
-def _positive(name: str, value: Any, *, allow_zero: bool = False) -> float:
-    if isinstance(value, bool) or not isinstance(value, numbers.Real):
-        raise ParameterTypeError(f"{name} must be a real number, got {value!r}")
-    value = float(value)
-    if not math.isfinite(value) or value < 0 or (value == 0 and not allow_zero):
-        raise ParameterError(name, value, "[0, inf)" if allow_zero else "(0, inf)")
-    return value
 
 
 # ---------------------------------------------------------------- force laws
@@ -85,7 +77,7 @@ class LinearLaw(ForceLaw):
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "specific_energy",
-                           _positive("LinearLaw.specific_energy", self.specific_energy, allow_zero=True))
+                           positive("LinearLaw.specific_energy", self.specific_energy, allow_zero=True))
 
     def power_law(self) -> tuple[float, float, float]:
         return self.specific_energy, 1.0, 1.0
@@ -106,10 +98,9 @@ class EvansLaw(ForceLaw):
     name = "evans"
 
     def __post_init__(self) -> None:
-        _positive("EvansLaw.tensile_strength", self.tensile_strength, allow_zero=True)
-        _positive("EvansLaw.compressive_strength", self.compressive_strength)
-        if not 0.0 < self.tip_angle < math.pi:
-            raise ParameterError("EvansLaw.tip_angle", self.tip_angle, "(0, pi) rad")
+        positive("EvansLaw.tensile_strength", self.tensile_strength, allow_zero=True)
+        positive("EvansLaw.compressive_strength", self.compressive_strength)
+        in_range("EvansLaw.tip_angle", self.tip_angle, "(0, pi) rad", lambda a: 0.0 < a < math.pi)
 
     def power_law(self) -> tuple[float, float, float]:
         c = math.cos(self.tip_angle / 2.0)
@@ -131,10 +122,11 @@ class GoktanLaw(ForceLaw):
     name = "goktan"
 
     def __post_init__(self) -> None:
-        _positive("GoktanLaw.tensile_strength", self.tensile_strength, allow_zero=True)
-        half = self.tip_angle / 2.0 + self.rake_angle
-        if not 0.0 < half < math.pi / 2:
-            raise ParameterError("GoktanLaw tip_angle/2 + rake_angle", half, "(0, pi/2) rad")
+        positive("GoktanLaw.tensile_strength", self.tensile_strength, allow_zero=True)
+        half = real("GoktanLaw.tip_angle", self.tip_angle) / 2.0 + real("GoktanLaw.rake_angle",
+                                                                        self.rake_angle)
+        in_range("GoktanLaw tip_angle/2 + rake_angle", half, "(0, pi/2) rad",
+                 lambda a: 0.0 < a < math.pi / 2)
 
     def power_law(self) -> tuple[float, float, float]:
         a = self.tip_angle / 2.0 + self.rake_angle
@@ -161,12 +153,12 @@ class RoxboroughLiuLaw(ForceLaw):
     name = "roxborough-liu"
 
     def __post_init__(self) -> None:
-        _positive("RoxboroughLiuLaw.tensile_strength", self.tensile_strength, allow_zero=True)
-        _positive("RoxboroughLiuLaw.compressive_strength", self.compressive_strength)
-        if not 0.0 < self.tip_angle < math.pi:
-            raise ParameterError("RoxboroughLiuLaw.tip_angle", self.tip_angle, "(0, pi) rad")
-        if not 0.0 <= self.friction_angle < math.pi / 2:
-            raise ParameterError("RoxboroughLiuLaw.friction_angle", self.friction_angle, "[0, pi/2) rad")
+        positive("RoxboroughLiuLaw.tensile_strength", self.tensile_strength, allow_zero=True)
+        positive("RoxboroughLiuLaw.compressive_strength", self.compressive_strength)
+        in_range("RoxboroughLiuLaw.tip_angle", self.tip_angle, "(0, pi) rad",
+                 lambda a: 0.0 < a < math.pi)
+        in_range("RoxboroughLiuLaw.friction_angle", self.friction_angle, "[0, pi/2) rad",
+                 lambda a: 0.0 <= a < math.pi / 2)
 
     def power_law(self) -> tuple[float, float, float]:
         st, sc, half = self.tensile_strength, self.compressive_strength, self.tip_angle / 2.0
@@ -310,10 +302,10 @@ class CuttingLoad:
             raise ParameterTypeError(f"CuttingLoad.layout must be a PickLayout, got {type(self.layout).__name__}")
         if not isinstance(self.law, ForceLaw):
             raise ParameterTypeError(f"CuttingLoad.law must be a ForceLaw, got {type(self.law).__name__}")
-        _positive("CuttingLoad.head_speed", self.head_speed)
+        positive("CuttingLoad.head_speed", self.head_speed)
         for name in ("sweep_speed", "sump_depth", "normal_ratio", "boom_length", "axial_arm",
                      "heterogeneity", "scale"):
-            _positive(f"CuttingLoad.{name}", getattr(self, name), allow_zero=True)
+            positive(f"CuttingLoad.{name}", getattr(self, name), allow_zero=True)
         for name in ("motion_angle", "moment_offset", "moment_gain"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, numbers.Real) or not math.isfinite(value):

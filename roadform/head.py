@@ -20,6 +20,7 @@ from typing import Iterable, Sequence
 
 import numpy as np
 
+from ._checks import in_range
 from .config import HeadGeometry
 from .errors import ParameterError, ParameterTypeError
 
@@ -43,15 +44,6 @@ def _point(name: str, value) -> tuple[float, float]:
             raise ParameterError(f"{name}.{c}4", v, "a finite real number (m)")
         out.append(float(v))
     return out[0], out[1]
-
-
-def _real(name: str, value, allowed: str, ok) -> float:
-    if isinstance(value, bool) or not isinstance(value, numbers.Real):
-        raise ParameterTypeError(f"{name} must be a real number, got {type(value).__name__} {value!r}")
-    value = float(value)
-    if not (math.isfinite(value) and ok(value)):
-        raise ParameterError(name, value, allowed)
-    return value
 
 
 @dataclass(frozen=True)
@@ -101,11 +93,11 @@ class Arc:
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "center", _point("Arc.center", self.center))
-        object.__setattr__(self, "radius", _real("Arc.radius", self.radius, "(0, inf) m",
+        object.__setattr__(self, "radius", in_range("Arc.radius", self.radius, "(0, inf) m",
                                                  lambda r: r > 0.0))
-        a0 = _real("Arc.start_angle", self.start_angle, "finite (rad)", lambda a: True)
+        a0 = in_range("Arc.start_angle", self.start_angle, "finite (rad)", lambda a: True)
         object.__setattr__(self, "start_angle", a0)
-        object.__setattr__(self, "end_angle", _real(
+        object.__setattr__(self, "end_angle", in_range(
             "Arc.end_angle", self.end_angle, f"({a0:.6g}, {a0 + 2 * math.pi:.6g}] rad "
             "(counter-clockwise, at most a full turn after start_angle)",
             lambda a: a0 < a <= a0 + 2.0 * math.pi))
@@ -231,17 +223,17 @@ class HeadProfile:
         tip_radius : float, optional
             Radius of the flat tip, m (>= 0; 0 = pointed).
         """
-        length = _real("HeadProfile.cone length", length, "(0, inf) m", lambda v: v > 0)
-        radius = _real("HeadProfile.cone radius", radius, "(0, inf) m", lambda v: v > 0)
-        tip = _real("HeadProfile.cone tip_radius", tip_radius, "[0, inf) m", lambda v: v >= 0)
+        length = in_range("HeadProfile.cone length", length, "(0, inf) m", lambda v: v > 0)
+        radius = in_range("HeadProfile.cone radius", radius, "(0, inf) m", lambda v: v > 0)
+        tip = in_range("HeadProfile.cone tip_radius", tip_radius, "[0, inf) m", lambda v: v >= 0)
         return cls(_chain([(0.0, 0.0), (0.0, tip), (-length, radius), (-length, 0.0)]),
                    name="cone")
 
     @classmethod
     def cylinder(cls, radius: float, length: float) -> "HeadProfile":
         """A cylinder of `radius` and `length` (m), flat front face at O4."""
-        radius = _real("HeadProfile.cylinder radius", radius, "(0, inf) m", lambda v: v > 0)
-        length = _real("HeadProfile.cylinder length", length, "(0, inf) m", lambda v: v > 0)
+        radius = in_range("HeadProfile.cylinder radius", radius, "(0, inf) m", lambda v: v > 0)
+        length = in_range("HeadProfile.cylinder length", length, "(0, inf) m", lambda v: v > 0)
         return cls(_chain([(0.0, 0.0), (0.0, radius), (-length, radius), (-length, 0.0)]),
                    name="cylinder")
 
@@ -259,14 +251,14 @@ class HeadProfile:
         tip_radius, back_radius : float, optional
             Radii of the flat front and back faces, m (>= 0, less than `radius`).
         """
-        lf = _real("HeadProfile.double_cone front_length", front_length, "(0, inf) m",
+        lf = in_range("HeadProfile.double_cone front_length", front_length, "(0, inf) m",
                    lambda v: v > 0)
-        lb = _real("HeadProfile.double_cone back_length", back_length, "(0, inf) m",
+        lb = in_range("HeadProfile.double_cone back_length", back_length, "(0, inf) m",
                    lambda v: v > 0)
-        r = _real("HeadProfile.double_cone radius", radius, "(0, inf) m", lambda v: v > 0)
-        rt = _real("HeadProfile.double_cone tip_radius", tip_radius, f"[0, {r:g}) m",
+        r = in_range("HeadProfile.double_cone radius", radius, "(0, inf) m", lambda v: v > 0)
+        rt = in_range("HeadProfile.double_cone tip_radius", tip_radius, f"[0, {r:g}) m",
                    lambda v: 0 <= v < r)
-        rb = _real("HeadProfile.double_cone back_radius", back_radius, f"[0, {r:g}) m",
+        rb = in_range("HeadProfile.double_cone back_radius", back_radius, f"[0, {r:g}) m",
                    lambda v: 0 <= v < r)
         return cls(_chain([(0.0, 0.0), (0.0, rt), (-lf, r), (-lf - lb, rb), (-lf - lb, 0.0)]),
                    name="double cone")
@@ -310,7 +302,7 @@ class HeadProfile:
 
     def sample(self, spacing: float = 1e-3) -> np.ndarray:
         """Points along the outline no farther apart than `spacing` (m), shape (n, 2)."""
-        spacing = _real("spacing", spacing, "(0, inf) m", lambda v: v > 0)
+        spacing = in_range("spacing", spacing, "(0, inf) m", lambda v: v > 0)
         parts = [p.sample(max(2, math.ceil(p.length / spacing) + 1)) for p in self._primitives]
         return np.concatenate(parts)
 

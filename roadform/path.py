@@ -18,6 +18,7 @@ from typing import Any
 
 import numpy as np
 
+from ._checks import positive
 from .config import RoadheaderConfig
 from .errors import ParameterError, ParameterTypeError
 from .kinematics import inverse_kinematics
@@ -27,15 +28,6 @@ __all__ = ["CuttingPath", "plan_cutting", "SEGMENT_KINDS"]
 
 #: segment kinds in :attr:`CuttingPath.kind`
 SEGMENT_KINDS = {0: "sump", 1: "row", 2: "link", 3: "contour"}
-
-
-def _positive(name: str, value: Any) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise ParameterTypeError(f"{name} must be a number, got {value!r}")
-    value = float(value)
-    if not (math.isfinite(value) and value > 0):
-        raise ParameterError(name, value, "(0, inf)")
-    return value
 
 
 @dataclass(frozen=True, eq=False)
@@ -238,11 +230,11 @@ def plan_cutting(config: RoadheaderConfig, section: DesignSection, *, n_cycles: 
         raise ParameterTypeError(f"section must be a DesignSection, got {type(section).__name__}")
     if isinstance(n_cycles, bool) or not isinstance(n_cycles, int) or not 1 <= n_cycles <= 100_000:
         raise ParameterError("n_cycles", n_cycles, "an integer in [1, 100000]")
-    row_spacing = _positive("row_spacing", row_spacing)
-    sweep = _positive("sweep_speed", config.cutting.sweep_speed if sweep_speed is None else sweep_speed)
-    lift_speed = _positive("lift_speed", lift_speed)
-    sump_time = _positive("sump_time", sump_time)
-    spacing = _positive("spacing", spacing)
+    row_spacing = positive("row_spacing", row_spacing)
+    sweep = positive("sweep_speed", config.cutting.sweep_speed if sweep_speed is None else sweep_speed)
+    lift_speed = positive("lift_speed", lift_speed)
+    sump_time = positive("sump_time", sump_time)
+    spacing = positive("spacing", spacing)
     if not isinstance(first_advance, (int, float)) or not math.isfinite(first_advance):
         raise ParameterError("first_advance", first_advance, "a finite number (m)")
     step = config.operation.feed_step

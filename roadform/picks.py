@@ -21,8 +21,9 @@ from typing import Any
 
 import numpy as np
 
+from ._checks import finite_vector
 from .config import HeadGeometry, PickLayoutSpec, RoadheaderConfig
-from .errors import InputError, ParameterError, ParameterTypeError
+from .errors import ParameterError, ParameterTypeError
 
 __all__ = ["PickLayout"]
 
@@ -32,20 +33,6 @@ _TABLE_UNITS = {"axial_mm": ("axial", 1e-3), "radius_mm": ("radius", 1e-3),
                 "per_track": ("per_track", 1.0), "width_mm": ("width", 1e-3)}
 #: axial positions closer than this share a track (m)
 TRACK_TOLERANCE = 1e-3
-
-
-def _vector(name: str, value: Any, n: int | None = None) -> np.ndarray:
-    try:
-        arr = np.array(value, dtype=np.float64, ndmin=1)
-    except (TypeError, ValueError):
-        raise ParameterTypeError(f"{name} must be an array of numbers, got {value!r}") from None
-    if arr.ndim != 1 or (n is not None and arr.size != n):
-        raise InputError(f"{name} must be 1-D with {n if n is not None else 'any'} elements, "
-                         f"got shape {arr.shape}")
-    if not np.all(np.isfinite(arr)):
-        raise ParameterError(name, "non-finite values", "finite values")
-    arr.flags.writeable = False
-    return arr
 
 
 @dataclass(frozen=True, eq=False)
@@ -83,13 +70,13 @@ class PickLayout:
     source: str = "custom"
 
     def __post_init__(self) -> None:
-        axial = _vector("PickLayout.axial", self.axial)
+        axial = finite_vector("PickLayout.axial", self.axial)
         n = axial.size
         if n == 0:
             raise ParameterError("PickLayout.axial", "empty", "at least one pick")
-        radius = _vector("PickLayout.radius", self.radius, n)
-        phase = _vector("PickLayout.phase", self.phase, n)
-        skew = _vector("PickLayout.skew", self.skew, n)
+        radius = finite_vector("PickLayout.radius", self.radius, size=n)
+        phase = finite_vector("PickLayout.phase", self.phase, size=n)
+        skew = finite_vector("PickLayout.skew", self.skew, size=n)
         if np.any(axial > 0):
             raise ParameterError("PickLayout.axial", float(axial.max()), "(-inf, 0] m (behind the tip)")
         if np.any(radius <= 0):
@@ -97,11 +84,11 @@ class PickLayout:
         if np.any(np.abs(skew) > math.pi / 2 + 1e-12):  # 90 deg: a pick on a flat front face
             raise ParameterError("PickLayout.skew", float(np.abs(skew).max()), "[-90, 90] deg")
         per_track = (_track_counts(axial) if self.per_track is None
-                     else _vector("PickLayout.per_track", self.per_track, n))
+                     else finite_vector("PickLayout.per_track", self.per_track, size=n))
         if np.any(per_track < 1):
             raise ParameterError("PickLayout.per_track", float(per_track.min()), "[1, inf)")
         width = (_track_widths(axial, radius) if self.width is None
-                 else _vector("PickLayout.width", self.width, n))
+                 else finite_vector("PickLayout.width", self.width, size=n))
         if np.any(width < 0):
             raise ParameterError("PickLayout.width", float(width.min()), "[0, inf) m")
         if isinstance(self.starts, bool) or not isinstance(self.starts, int) or self.starts < 1:

@@ -19,6 +19,7 @@ from typing import Any
 
 import numpy as np
 
+from ._checks import finite_rows
 from .errors import InputError, ParameterError, ParameterTypeError
 
 __all__ = ["Scan", "HeightField", "Alignment", "load_scan", "align_scan", "rotation_matrix"]
@@ -34,12 +35,8 @@ class Scan:
     source: str = "array"
 
     def __post_init__(self) -> None:
-        p = np.array(self.points, dtype=float)
-        if p.ndim != 2 or p.shape[1] != 3 or p.shape[0] < 6:
-            raise InputError(f"Scan.points must have shape (n >= 6, 3), got {p.shape}")
-        if not np.all(np.isfinite(p)):
-            raise ParameterError("Scan.points", "non-finite values", "finite coordinates")
-        p.flags.writeable = False
+        p = finite_rows("Scan.points", self.points, columns=3, min_rows=6,
+                        allowed="finite coordinates (m)")
         object.__setattr__(self, "points", p)
 
     def __repr__(self) -> str:

@@ -14,25 +14,10 @@ from typing import Any
 
 import numpy as np
 
-from .errors import InputError, ParameterError, ParameterTypeError
+from ._checks import finite_rows, in_range, positive
+from .errors import ParameterError
 
 __all__ = ["DesignSection"]
-
-
-def _length(name: str, value: Any, *, allow_zero: bool = False) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
-        raise ParameterTypeError(f"{name} must be a number (m), got {value!r}")
-    value = float(value)
-    if not math.isfinite(value) or value < 0 or (value == 0 and not allow_zero):
-        raise ParameterError(name, value, "[0, inf) m" if allow_zero else "(0, inf) m")
-    return value
-
-
-def _finite(name: str, value: Any) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)) \
-            or not math.isfinite(float(value)):
-        raise ParameterError(name, value, "a finite number (m)")
-    return float(value)
 
 
 @dataclass(frozen=True, eq=False)
@@ -53,11 +38,8 @@ class DesignSection:
     kind: str = "polygon"
 
     def __post_init__(self) -> None:
-        v = np.array(self.vertices, dtype=float)
-        if v.ndim != 2 or v.shape[1] != 2 or v.shape[0] < 3:
-            raise InputError(f"DesignSection vertices must have shape (n >= 3, 2), got {v.shape}")
-        if not np.all(np.isfinite(v)):
-            raise ParameterError("DesignSection.vertices", "non-finite values", "finite (X, Z) in m")
+        v = np.array(finite_rows("DesignSection.vertices", self.vertices, columns=2, min_rows=3,
+                                 allowed="finite (X, Z) in m"))
         if np.allclose(v[0], v[-1]):
             v = v[:-1]
         area2 = np.sum(v[:, 0] * np.roll(v[:, 1], -1) - np.roll(v[:, 0], -1) * v[:, 1])
@@ -75,8 +57,9 @@ class DesignSection:
     def rectangle(cls, width: float, height: float, *, floor: float = 0.0,
                   center: float = 0.0) -> "DesignSection":
         """Rectangle `width` x `height` (m) on the floor at Z = `floor`, centred at X = `center`."""
-        w, h = _length("width", width), _length("height", height)
-        f, c = _finite("floor", floor), _finite("center", center)
+        w, h = positive("width", width, unit="m"), positive("height", height, unit="m")
+        f = in_range("floor", floor, "a finite number (m)")
+        c = in_range("center", center, "a finite number (m)")
         return cls(np.array([[c - w / 2, f], [c + w / 2, f], [c + w / 2, f + h], [c - w / 2, f + h]]),
                    kind="rectangle")
 
@@ -89,9 +72,11 @@ class DesignSection:
         point lies `rise` above them (``0 < rise <= width/2``; ``width/2`` is a
         semicircle).  Represented by `segments` chords.
         """
-        w, hw = _length("width", width), _length("wall_height", wall_height, allow_zero=True)
-        r = _length("rise", rise)
-        f, c = _finite("floor", floor), _finite("center", center)
+        w = positive("width", width, unit="m")
+        hw = positive("wall_height", wall_height, allow_zero=True, unit="m")
+        r = positive("rise", rise, unit="m")
+        f = in_range("floor", floor, "a finite number (m)")
+        c = in_range("center", center, "a finite number (m)")
         if r > w / 2 * (1 + 1e-12):
             raise ParameterError("rise", r, f"(0, width/2 = {w / 2:g}] m (at most a semicircle)")
         if isinstance(segments, bool) or not isinstance(segments, int) or segments < 4:
@@ -179,7 +164,7 @@ class DesignSection:
         roof chords near a wall, drop out).  A non-convex polygon raises
         ParameterError.
         """
-        d = _length("distance", distance, allow_zero=True)
+        d = positive("distance", distance, allow_zero=True, unit="m")
         if d == 0:
             return self
         v = self.vertices

@@ -20,37 +20,16 @@ from typing import Any
 
 import numpy as np
 
+from ._checks import finite_vector, real
 from . import _core
 from .config import BoomDynamics, RoadheaderConfig
 from .cutting import CutForces, CuttingLoad, warn_near_resonance
-from .errors import InputError, ParameterError, ParameterTypeError
+from .errors import ParameterError, ParameterTypeError
 from .hydraulics import SwingModel, swing_model
 
 __all__ = ["HarmonicLoad", "SampledLoad", "SwingResult", "simulate_swing"]
 
 _EPS = np.finfo(float).eps
-
-
-def _real(name: str, value: Any) -> float:
-    if isinstance(value, bool) or not isinstance(value, numbers.Real):
-        raise ParameterTypeError(f"{name} must be a real number, got {type(value).__name__} {value!r}")
-    return float(value)
-
-
-def _float_vector(name: str, value: Any, *, size: int | None = None) -> np.ndarray:
-    """A read-only float64 1-D copy of `value`, finite, optionally of a given size."""
-    try:
-        arr = np.array(value, dtype=np.float64, ndmin=1)
-    except (TypeError, ValueError):
-        raise ParameterTypeError(f"{name} must be an array of real numbers, got {value!r}") from None
-    if arr.ndim != 1:
-        raise InputError(f"{name} must be 1-D, got shape {arr.shape}")
-    if size is not None and arr.size != size:
-        raise InputError(f"{name} must have {size} elements, got {arr.size}")
-    if not np.all(np.isfinite(arr)):
-        raise ParameterError(name, value, "finite values")
-    arr.flags.writeable = False
-    return arr
 
 
 @dataclass(frozen=True, eq=False)
@@ -75,15 +54,15 @@ class HarmonicLoad:
     phases: np.ndarray | None = None
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "constant", _real("HarmonicLoad.constant", self.constant))
+        object.__setattr__(self, "constant", real("HarmonicLoad.constant", self.constant))
         if not math.isfinite(self.constant):
             raise ParameterError("HarmonicLoad.constant", self.constant, "finite N m")
-        amp = _float_vector("HarmonicLoad.amplitudes", self.amplitudes)
-        freq = _float_vector("HarmonicLoad.frequencies", self.frequencies, size=amp.size)
+        amp = finite_vector("HarmonicLoad.amplitudes", self.amplitudes)
+        freq = finite_vector("HarmonicLoad.frequencies", self.frequencies, size=amp.size)
         if np.any(freq < 0):
             raise ParameterError("HarmonicLoad.frequencies", self.frequencies, "[0, inf) Hz")
         phases = np.zeros(amp.size) if self.phases is None else self.phases
-        phase = _float_vector("HarmonicLoad.phases", phases, size=amp.size)
+        phase = finite_vector("HarmonicLoad.phases", phases, size=amp.size)
         object.__setattr__(self, "amplitudes", amp)
         object.__setattr__(self, "frequencies", freq)
         object.__setattr__(self, "phases", phase)
@@ -122,8 +101,8 @@ class SampledLoad:
     moments: np.ndarray
 
     def __post_init__(self) -> None:
-        t = _float_vector("SampledLoad.t", self.t)
-        m = _float_vector("SampledLoad.moments", self.moments, size=t.size)
+        t = finite_vector("SampledLoad.t", self.t)
+        m = finite_vector("SampledLoad.moments", self.moments, size=t.size)
         if t.size < 2:
             raise ParameterError("len(SampledLoad.t)", t.size, ">= 2 samples")
         if np.any(np.diff(t) <= 0):
@@ -253,15 +232,15 @@ class SwingResult:
 
 
 def _check_tolerances(rtol: Any, atol: Any) -> tuple[float, Any]:
-    rtol = _real("rtol", rtol)
+    rtol = real("rtol", rtol)
     if not (100 * _EPS <= rtol < 1.0):
         raise ParameterError("rtol", rtol, f"[{100 * _EPS:.3g}, 1)")
     if np.ndim(atol) == 0:
-        atol_v = _real("atol", atol)
+        atol_v = real("atol", atol)
         if not (math.isfinite(atol_v) and atol_v >= 0.0):
             raise ParameterError("atol", atol, "[0, inf), finite")
         return rtol, atol_v
-    atol_v = _float_vector("atol", atol, size=2)
+    atol_v = finite_vector("atol", atol, size=2)
     if np.any(atol_v < 0):
         raise ParameterError("atol", atol, "[0, inf) per component")
     return rtol, atol_v
@@ -321,20 +300,20 @@ def simulate_swing(config: RoadheaderConfig | BoomDynamics, t_span: Any, load: A
             f"load must be a HarmonicLoad, SampledLoad or CuttingLoad, got {type(load).__name__}")
     model = swing_model(config)
 
-    span = _float_vector("t_span", t_span, size=2)
+    span = finite_vector("t_span", t_span, size=2)
     t0, t1 = float(span[0]), float(span[1])
     if not t1 > t0:
         raise ParameterError("t_span", (t0, t1), "t_span[1] > t_span[0] (forward integration)")
     load._check_span(t0, t1)
-    y0_v = _float_vector("y0", y0, size=2)
+    y0_v = finite_vector("y0", y0, size=2)
     rtol, atol = _check_tolerances(rtol, atol)
-    max_step = _real("max_step", max_step)
+    max_step = real("max_step", max_step)
     if not max_step > 0.0:
         raise ParameterError("max_step", max_step, "(0, inf] s")
     if first_step is None:
         first = 0.0
     else:
-        first = _real("first_step", first_step)
+        first = real("first_step", first_step)
         if not 0.0 < first <= t1 - t0:
             raise ParameterError("first_step", first_step, f"(0, {t1 - t0:g}] s (the interval)")
     if isinstance(max_steps, bool) or not isinstance(max_steps, numbers.Integral):
@@ -342,14 +321,14 @@ def simulate_swing(config: RoadheaderConfig | BoomDynamics, t_span: Any, load: A
     if not 1 <= max_steps <= 2**62:
         raise ParameterError("max_steps", max_steps, "[1, 2**62]")
     if t_eval is not None:
-        t_eval = _float_vector("t_eval", t_eval)
+        t_eval = finite_vector("t_eval", t_eval)
         if t_eval.size and (t_eval[0] < t0 or t_eval[-1] > t1):
             raise ParameterError("t_eval", "values outside t_span", f"within [{t0:g}, {t1:g}] s")
         if np.any(np.diff(t_eval) <= 0):
             raise ParameterError("t_eval", "not strictly increasing", "strictly increasing times")
 
     if resonance_band is not None:
-        band = _real("resonance_band", resonance_band)
+        band = real("resonance_band", resonance_band)
         if not 0.0 <= band < 1.0:
             raise ParameterError("resonance_band", resonance_band, "[0, 1) or None")
     if isinstance(load, CuttingLoad):

@@ -43,17 +43,17 @@ def test_non_finite_state_is_reported():
     (dict(rtol="1e-3"), ParameterTypeError, "rtol"),
     (dict(atol=-1e-6), ParameterError, "atol"),
     (dict(atol=math.inf), ParameterError, "atol"),
-    (dict(atol=[1e-6, 1e-6, 1e-6]), InputError, "atol must have 2"),
+    (dict(atol=[1e-6, 1e-6, 1e-6]), InputError, "atol must be 1-D with 2 elements"),
     (dict(atol=[1e-6, -1.0]), ParameterError, "atol"),
     (dict(t_span=(1.0, 1.0)), ParameterError, "t_span"),
     (dict(t_span=(1.0, 0.0)), ParameterError, "forward"),
     (dict(t_span=(0.0, math.nan)), ParameterError, "t_span"),
-    (dict(t_span=(0.0, 1.0, 2.0)), InputError, "t_span must have 2"),
+    (dict(t_span=(0.0, 1.0, 2.0)), InputError, "t_span must be 1-D with 2 elements"),
     (dict(t_eval=[0.0, 3.0]), ParameterError, "t_eval"),
     (dict(t_eval=[0.5, 0.2]), ParameterError, "strictly increasing"),
     (dict(t_eval=[[0.1, 0.2]]), InputError, "1-D"),
     (dict(t_eval=[0.1, math.nan]), ParameterError, "t_eval"),
-    (dict(y0=(0.0,)), InputError, "y0 must have 2"),
+    (dict(y0=(0.0,)), InputError, "y0 must be 1-D with 2 elements"),
     (dict(y0=(0.0, math.inf)), ParameterError, "y0"),
     (dict(max_step=0.0), ParameterError, "max_step"),
     (dict(max_step=-1.0), ParameterError, "max_step"),
@@ -75,13 +75,13 @@ def test_bad_arguments(kwargs, exc, fragment):
 
 @pytest.mark.parametrize("make, fragment", [
     (lambda: rf.HarmonicLoad(constant=math.nan), "constant"),
-    (lambda: rf.HarmonicLoad(amplitudes=[1.0, 2.0], frequencies=[1.0]), "frequencies must have 2"),
+    (lambda: rf.HarmonicLoad(amplitudes=[1.0, 2.0], frequencies=[1.0]), "frequencies must be 1-D with 2 elements"),
     (lambda: rf.HarmonicLoad(amplitudes=[1.0], frequencies=[-1.0]), "frequencies"),
     (lambda: rf.HarmonicLoad(amplitudes=[1.0], frequencies=[1.0], phases=[0.0, 1.0]), "phases"),
     (lambda: rf.SampledLoad([0.0], [1.0]), ">= 2 samples"),
     (lambda: rf.SampledLoad([0.0, 1.0, 1.0], [1.0, 2.0, 3.0]), "strictly increasing"),
     (lambda: rf.SampledLoad([0.0, 1.0], [1.0, math.inf]), "moments"),
-    (lambda: rf.SampledLoad([0.0, 1.0], [1.0]), "moments must have 2"),
+    (lambda: rf.SampledLoad([0.0, 1.0], [1.0]), "moments must be 1-D with 2 elements"),
 ])
 def test_bad_loads(make, fragment):
     with pytest.raises(InputError, match=fragment):

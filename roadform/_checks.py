@@ -1,0 +1,74 @@
+"""Validation of public inputs, shared by the modules (one wording everywhere).
+
+Every helper names the parameter as the caller wrote it and, for a value out
+of range, the allowed range in the parameter's units (see
+:class:`~roadform.errors.ParameterError`).
+"""
+
+from __future__ import annotations
+
+import math
+import numbers
+from typing import Any, Callable
+
+import numpy as np
+
+from .errors import InputError, ParameterError, ParameterTypeError
+
+__all__ = ["real", "in_range", "positive", "finite_vector", "finite_rows"]
+
+
+def real(name: str, value: Any) -> float:
+    """`value` as a float if it is a real number (bool is not), else ParameterTypeError."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise ParameterTypeError(f"{name} must be a real number, got {type(value).__name__} {value!r}")
+    return float(value)
+
+
+def in_range(name: str, value: Any, allowed: str,
+             ok: Callable[[float], bool] = lambda v: True) -> float:
+    """A finite real number for which `ok` holds; `allowed` says which (with units)."""
+    v = real(name, value)
+    if not (math.isfinite(v) and ok(v)):
+        raise ParameterError(name, value, allowed)
+    return v
+
+
+def positive(name: str, value: Any, *, allow_zero: bool = False, unit: str = "") -> float:
+    """A finite number > 0 (>= 0 with `allow_zero`); `unit` goes into the message."""
+    suffix = f" {unit}" if unit else ""
+    if allow_zero:
+        return in_range(name, value, "[0, inf)" + suffix, lambda v: v >= 0)
+    return in_range(name, value, "(0, inf)" + suffix, lambda v: v > 0)
+
+
+def finite_vector(name: str, value: Any, *, size: int | None = None) -> np.ndarray:
+    """A read-only float64 1-D copy of `value`, finite, of `size` elements if given."""
+    try:
+        arr = np.array(value, dtype=np.float64, ndmin=1)
+    except (TypeError, ValueError):
+        raise ParameterTypeError(f"{name} must be an array of real numbers, got {value!r}") from None
+    if arr.ndim != 1 or (size is not None and arr.size != size):
+        raise InputError(f"{name} must be 1-D with {size if size is not None else 'any number of'} "
+                         f"elements, got shape {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise ParameterError(name, arr, "finite values")
+    arr.flags.writeable = False
+    return arr
+
+
+def finite_rows(name: str, value: Any, *, columns: int, min_rows: int, allowed: str) -> np.ndarray:
+    """A read-only float64 copy of `value` of shape (n >= min_rows, columns), finite.
+
+    `allowed` describes finite rows in words and units (e.g. "finite (X, Z) in m").
+    """
+    try:
+        arr = np.array(value, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise ParameterTypeError(f"{name} must be an array of real numbers, got {value!r}") from None
+    if arr.ndim != 2 or arr.shape[1] != columns or arr.shape[0] < min_rows:
+        raise InputError(f"{name} must have shape (n >= {min_rows}, {columns}), got {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise ParameterError(name, "non-finite values", allowed)
+    arr.flags.writeable = False
+    return arr
