@@ -32,6 +32,7 @@ from .cutting import (CutForces, CuttingLoad, EvansLaw, ForceLaw, GoktanLaw, Lin
 from .hydraulics import SwingModel, swing_model
 from .picks import PickLayout
 from .section import DesignSection
+from .roadway import Roadway, simulate_roadway
 from .path import CuttingPath, plan_cutting
 from .scan import Alignment, HeightField, Scan, align_scan, load_scan
 from . import study
@@ -60,6 +61,8 @@ __all__ = [
     "sweep",
     "CuttingPath",
     "plan_cutting",
+    "Roadway",
+    "simulate_roadway",
     "Alignment",
     "HeightField",
     "Scan",

@@ -25,7 +25,7 @@ from .swing import simulate_swing
 #: the paper's extreme swing angles (Sec. 3.2), deg
 PAPER_SWING_DEG = (-1.23, 4.72)
 
-COMMANDS = ("swing", "simulate", "reproduce", "sweep", "preset")
+COMMANDS = ("swing", "simulate", "roadway", "reproduce", "sweep", "preset")
 
 
 def _config_from(args: argparse.Namespace) -> RoadheaderConfig:
@@ -142,6 +142,71 @@ def run_simulate(args: argparse.Namespace) -> int:
     return run_swing(args)
 
 
+def parse_section(text: str):
+    """A design section from ``arch:WIDTH,WALL_HEIGHT,RISE`` or ``rect:WIDTH,HEIGHT`` (m)."""
+    from .section import DesignSection
+
+    kind, _, numbers_text = text.partition(":")
+    shapes = {"arch": (DesignSection.arch, 3, "arch:WIDTH,WALL_HEIGHT,RISE"),
+              "rect": (DesignSection.rectangle, 2, "rect:WIDTH,HEIGHT")}
+    if kind not in shapes:
+        raise RoadformError(f"--section {text!r}: expected arch:WIDTH,WALL_HEIGHT,RISE or "
+                            "rect:WIDTH,HEIGHT (m)")
+    make, count, form = shapes[kind]
+    try:
+        values = [float(v) for v in numbers_text.split(",")]
+    except ValueError:
+        values = []
+    if len(values) != count:
+        raise RoadformError(f"--section {text!r}: expected {form} with {count} numbers (m)")
+    return make(*values)
+
+
+def run_roadway(args: argparse.Namespace) -> int:
+    """Cut a stretch of roadway: path, swing, 3-D surface, over/under-break, roughness."""
+    import time
+
+    from .roadway import simulate_roadway
+
+    if not 1.0 <= args.grid_mm <= 500.0:
+        raise RoadformError(f"--grid-mm = {args.grid_mm!r} is not allowed; allowed: [1, 500] mm")
+    config = _config_from(args)
+    section = parse_section(args.section)
+    print(f"roadform {__version__}: {config.name}, {section.kind} section {section.area:.2f} m^2, "
+          f"{args.cycles} cycles of {config.operation.feed_step * 1e3:.0f} mm, load {args.load!r} "
+          "(MODEL.md sec. 7-8)")
+    start = time.perf_counter()
+    way = simulate_roadway(config, section, n_cycles=args.cycles, load=args.load,
+                           grid_spacing=args.grid_mm * 1e-3)
+    elapsed = time.perf_counter() - start
+    s = way.summary()
+    print(f"  path: {way.path}")
+    if way.swing is not None:
+        print(f"  swing over the path: {s['swing_min_deg']:+.3f} .. {s['swing_max_deg']:+.3f} deg")
+    print(f"  steady window: Y {s['window_start_m']:.3f} .. {s['window_end_m']:.3f} m")
+    print(f"  over-break   {s['over_break_m2_per_m']:8.4f} m^2/m   deepest {s['over_break_depth_mm']:6.0f} mm")
+    print(f"  under-break  {s['under_break_m2_per_m']:8.4f} m^2/m   deepest {s['under_break_depth_mm']:6.0f} mm")
+    print(f"  roof deviation: Sa {s['roof_Sa_mm']:.2f} mm, Sq {s['roof_Sq_mm']:.2f} mm, "
+          f"Sz {s['roof_Sz_mm']:.1f} mm; Eq. 17 along Y: R_max {s['roof_R_max_mm']:.1f} mm, "
+          f"R_avg {s['roof_R_avg_mm']:.1f} mm")
+    print(f"  ({elapsed:.1f} s)")
+    files = way.save(args.out)
+    if not args.no_plot:
+        try:
+            from ._plotting import pyplot
+
+            plt = pyplot()
+        except ImportError as exc:
+            print(f"plots skipped: {exc}")
+        else:
+            fig = way.plot()
+            files["figure"] = os.path.join(args.out, "roadway.png")
+            fig.savefig(files["figure"], dpi=110)
+            plt.close(fig)
+    print("written: " + ", ".join(files.values()))
+    return 0
+
+
 def run_reproduce(args: argparse.Namespace) -> int:
     from .reproduce import reproduce
 
@@ -224,6 +289,26 @@ def build_parser() -> argparse.ArgumentParser:
     simulate.add_argument("config", metavar="CONFIG.toml")
     _add_run_options(simulate)
     simulate.set_defaults(func=run_simulate)
+
+    road = sub.add_parser("roadway", help="cut a stretch of roadway: 3-D surface, over/under-break",
+                          description="Plan cutting cycles over a design section, integrate the boom "
+                                      "swing over the whole path, build the roof and wall height maps "
+                                      "of the swept head, and report over- and under-break and the "
+                                      "roof's roughness in the steady window.")
+    source = road.add_mutually_exclusive_group()
+    source.add_argument("--preset", default="ebz200", choices=sorted(PRESETS),
+                        help="built-in configuration (default: ebz200)")
+    source.add_argument("--config", metavar="FILE.toml", help="configuration file")
+    road.add_argument("--section", default="arch:5.0,3.2,1.2",
+                      help="arch:WIDTH,WALL_HEIGHT,RISE or rect:WIDTH,HEIGHT in m "
+                           "(default arch:5.0,3.2,1.2)")
+    road.add_argument("--cycles", type=int, default=8, help="cutting cycles (default 8)")
+    road.add_argument("--load", default="calibrated", choices=["calibrated", "physical", "none"],
+                      help="load on the boom (default calibrated: the paper's swing range)")
+    road.add_argument("--grid-mm", type=float, default=20.0, help="grid spacing, mm (default 20)")
+    road.add_argument("--out", default="roadform-roadway", help="output folder (default roadform-roadway)")
+    road.add_argument("--no-plot", action="store_true", help="do not save the figure")
+    road.set_defaults(func=run_roadway)
 
     repro = sub.add_parser("reproduce", help="the paper's study: report.md and Figs. 4, 5, 9, 10, 11",
                            description="Reproduce the paper's study on the EBZ200 preset: a Markdown "

@@ -1,0 +1,367 @@
+"""A roadway cut end to end: cutting path -> boom swing -> 3-D surface -> excavation and roughness.
+
+:func:`simulate_roadway` chains the pieces of MODEL.md sec. 6-8 that the
+other modules provide one by one:
+
+1. :func:`~roadform.path.plan_cutting` plans ``n_cycles`` cutting cycles
+   over the design section (sump in, S-shaped rows, contour pass, advance
+   by the feed step), each pose with its time;
+2. :func:`~roadform.swing.simulate_swing` integrates the boom swing (Eq. 8)
+   under the chosen load over the whole path, output at the pose times;
+3. the swing perturbs each pose's lift angle (MODEL.md sec. 7), and the C
+   z-buffer gives the roof and both walls of the swept head
+   (:func:`~roadform.surface.roof_surface`, :func:`~roadform.surface.wall_surface`);
+4. over- and under-excavation (:func:`~roadform.surface.excavation`) and the
+   roughness of the roof's deviation from the design are evaluated in the
+   *steady window* (below).
+
+Steady window: the cross-sections at a Y are final only once every cycle
+whose head can reach that Y has cut.  The first simulated cycle would have
+been preceded by one at ``d0 - step`` and the last followed by one at
+``d0 + step``; the window is the range of Y that neither of these two
+neighbours could reach (their heads' Y extent, from the bounding boxes of
+the first and last cycle's solids moved by one feed step).  Outside it the
+surface shows the start and the face of the simulated stretch, not the
+roadway.  A roadheader's face is domed (the boom slews about a pivot), so
+the EBZ200's head reaches about 2.5 m along Y within one cycle and the
+window opens from four cycles on; ``n_cycles=8`` gives about 2.5 m.
+
+Lengths in m, angles in rad, areas in m^2, volumes in m^3.
+"""
+
+from __future__ import annotations
+
+import math
+import numbers
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from ._checks import positive
+from ._plotting import pyplot
+from .config import RoadheaderConfig
+from .cutting import CuttingLoad
+from .errors import InputError, ParameterError, ParameterTypeError
+from .kinematics import forward_kinematics
+from .path import CuttingPath, plan_cutting
+from .section import DesignSection
+from .surface import Excavation, Surface, SurfaceMetrics, excavation, head_solid, roof_surface, \
+    wall_surface
+from .swing import HarmonicLoad, SampledLoad, SwingResult, simulate_swing
+
+__all__ = ["Roadway", "simulate_roadway", "default_section"]
+
+#: load choices by name (see :func:`simulate_roadway`)
+LOAD_CHOICES = ("physical", "calibrated", "none")
+
+
+def default_section() -> DesignSection:
+    """The default design section: an arch 5.0 m wide, walls 3.2 m, roof rising 1.2 m (assumed).
+
+    The paper gives no roadway section; this one is a common size for a
+    roadway cut by an EBZ200-class machine, and the preset reaches all of it.
+    """
+    return DesignSection.arch(5.0, 3.2, 1.2)
+
+
+def _rows(surface: Surface, keep: np.ndarray) -> Surface:
+    """The part of `surface` at the Y values where `keep` is True (Y is v of the roof, u of walls)."""
+    if surface.kind in ("roof", "floor"):
+        return Surface(surface.kind, surface.u, surface.v[keep], surface.h[keep], surface.owner[keep])
+    return Surface(surface.kind, surface.u[keep], surface.v, surface.h[:, keep],
+                   surface.owner[:, keep])
+
+
+def _extent(config: RoadheaderConfig, origin: np.ndarray, axis: np.ndarray,
+            k: int) -> tuple[float, float]:
+    """Smallest and largest world coordinate `k` (0 X, 1 Y, 2 Z) of the poses' head solids, m.
+
+    From each solid's bounding box: the crown ball and the frustum's end discs.
+    """
+    r1, a1, rc1, a2, rc2 = head_solid(config.head)
+    uk = axis[:, k]
+    side = np.sqrt(np.clip(1.0 - uk * uk, 0.0, None))
+    centre = origin[:, k] - r1 * uk  # crown ball centre Oj
+    lo, hi = centre - r1, centre + r1
+    for a, r in ((a1, rc1), (a2, rc2)):  # the frustum is the hull of its end discs
+        c = origin[:, k] + a * uk
+        lo, hi = np.minimum(lo, c - r * side), np.maximum(hi, c + r * side)
+    return float(lo.min()), float(hi.max())
+
+
+@dataclass(frozen=True, eq=False)
+class Roadway:
+    """A simulated stretch of roadway (result of :func:`simulate_roadway`).
+
+    Attributes
+    ----------
+    config : RoadheaderConfig
+        The machine.
+    section : DesignSection
+        The design cross-section.
+    path : CuttingPath
+        The planned cycles, with the pose times.
+    swing : SwingResult or None
+        The boom swing at the pose times (None: no vibration).
+    theta2 : ndarray
+        Lift angle of each pose including the swing, rad.
+    roof, right, left : Surface
+        Height maps of the swept head: roof ``Z(X, Y)``, walls ``X(Y, Z)``.
+    window : (float, float)
+        The steady window in Y, m (see the module docstring).
+    excavation : Excavation
+        Over- and under-break in the window.
+    """
+
+    config: RoadheaderConfig
+    section: DesignSection
+    path: CuttingPath
+    swing: SwingResult | None
+    theta2: np.ndarray
+    roof: Surface
+    right: Surface
+    left: Surface
+    window: tuple[float, float]
+    excavation: Excavation
+
+    @property
+    def window_length(self) -> float:
+        """Length of the steady window along Y, m."""
+        return self.window[1] - self.window[0]
+
+    def roughness(self) -> SurfaceMetrics:
+        """ISO 25178 and Eq. 17 of the roof's deviation from the design roof, in the window.
+
+        The deviation ``Z_cut - Z_design(X)`` removes the section's form (an
+        arch's curvature is not roughness); what is left is plane-levelled
+        and evaluated as in :meth:`Surface.metrics`, with Eq. 17 per profile
+        along Y at each X.
+        """
+        x_lo, x_hi = self.roof_span
+        dev = self.excavation.roof_deviation
+        return Surface("roof", self.excavation.x, self.excavation.y, dev).metrics(u_range=(x_lo, x_hi))
+
+    @property
+    def roof_span(self) -> tuple[float, float]:
+        """X range of the roof's roughness, m: the section's width less a crown radius each side.
+
+        Within a crown radius of a wall the cut turns down into the wall (the
+        ball cannot fill the corner), and a vertical deviation there measures
+        the corner, not the roof.
+        """
+        x_min, x_max, _, _ = self.section.bounds
+        r1 = self.config.head.crown_radius
+        return x_min + r1, x_max - r1
+
+    def summary(self) -> dict[str, float]:
+        """Key figures in mm, m^2/m and m^3: over/under-break per metre, depths, roughness."""
+        ex, n = self.excavation, self.window_length
+        rough = self.roughness()
+        swing = self.swing
+        return {
+            "window_start_m": self.window[0], "window_end_m": self.window[1],
+            "over_break_m2_per_m": ex.over_volume / n, "under_break_m2_per_m": ex.under_volume / n,
+            "over_break_depth_mm": ex.over_depth * 1e3, "under_break_depth_mm": ex.under_depth * 1e3,
+            "roof_Sa_mm": rough.Sa * 1e3, "roof_Sq_mm": rough.Sq * 1e3, "roof_Sz_mm": rough.Sz * 1e3,
+            "roof_R_max_mm": float(np.max(rough.R_max)) * 1e3,
+            "roof_R_avg_mm": float(np.mean(rough.R_avg)) * 1e3,
+            "swing_min_deg": math.degrees(float(swing.theta.min())) if swing is not None else 0.0,
+            "swing_max_deg": math.degrees(float(swing.theta.max())) if swing is not None else 0.0,
+        }
+
+    def __repr__(self) -> str:
+        s = self.summary()
+        return (f"Roadway({self.section.kind} {self.section.area:.2f} m^2, {self.path.n_poses} poses in "
+                f"{int(self.path.cycle.max()) + 1} cycles, window Y {self.window[0]:.3f}..{self.window[1]:.3f} m; "
+                f"over-break {s['over_break_m2_per_m']:.4g} m^2/m (max {s['over_break_depth_mm']:.0f} mm), "
+                f"under-break {s['under_break_m2_per_m']:.4g} m^2/m (max {s['under_break_depth_mm']:.0f} mm), "
+                f"roof Sa {s['roof_Sa_mm']:.3g} mm, R_max {s['roof_R_max_mm']:.4g} mm)")
+
+    def cross_section_at(self, y: float) -> dict[str, np.ndarray]:
+        """The cut outline at the grid row nearest to `y` (m): roof Z(x), walls X(z), NaN where uncut."""
+        y = float(y)
+        if not self.roof.v[0] <= y <= self.roof.v[-1]:
+            raise ParameterError("y", y, f"[{self.roof.v[0]:g}, {self.roof.v[-1]:g}] m (the grid)")
+        j = int(np.argmin(np.abs(self.roof.v - y)))
+        return {"y": float(self.roof.v[j]), "x": self.roof.u, "roof_z": self.roof.h[j].filled(np.nan),
+                "z": self.right.v, "right_x": self.right.h[:, j].filled(np.nan),
+                "left_x": self.left.h[:, j].filled(np.nan)}
+
+    def plot(self):
+        """Path, roof deviation map, a cross-section and the break per metre; returns the figure."""
+        plt = pyplot()
+        fig, axes = plt.subplots(2, 2, figsize=(12, 9), constrained_layout=True)
+        self.path.plot(ax=axes[0, 0])
+        ex = self.excavation
+        x_lo, x_hi = self.roof_span
+        dev = ex.roof_deviation * 1e3
+        span = (ex.x >= x_lo) & (ex.x <= x_hi)
+        dev = np.ma.masked_array(dev.filled(np.nan), mask=np.ma.getmaskarray(dev) | ~span[None, :])
+        lim = float(np.nanmax(np.abs(dev.filled(np.nan)))) if dev.count() else 1.0
+        mesh = axes[0, 1].pcolormesh(ex.x * 1e3, ex.y * 1e3, dev, shading="auto", cmap="RdBu_r",
+                                     vmin=-lim, vmax=lim)
+        fig.colorbar(mesh, ax=axes[0, 1], label="roof Z - design Z (mm): + over-break")
+        axes[0, 1].set_xlabel("X (mm)")
+        axes[0, 1].set_ylabel("Y along the roadway (mm)")
+        axes[0, 1].set_title("roof deviation in the steady window (a crown radius off the walls)",
+                            fontsize=9)
+        mid = 0.5 * (self.window[0] + self.window[1])
+        cs = self.cross_section_at(mid)
+        ring = np.vstack([self.section.vertices, self.section.vertices[:1]]) * 1e3
+        ax = axes[1, 0]
+        ax.plot(ring[:, 0], ring[:, 1], "k--", lw=1, label="design")
+        ax.plot(cs["x"] * 1e3, cs["roof_z"] * 1e3, color="C0", lw=1, label="cut roof")
+        ax.plot(cs["right_x"] * 1e3, cs["z"] * 1e3, color="C1", lw=1, label="cut walls")
+        ax.plot(cs["left_x"] * 1e3, cs["z"] * 1e3, color="C1", lw=1)
+        ax.set_aspect("equal")
+        ax.set_xlabel("X (mm)")
+        ax.set_ylabel("Z (mm)")
+        ax.legend(fontsize=8, loc="lower center")
+        ax.set_title(f"cross-section at Y = {cs['y']:.3f} m", fontsize=9)
+        ax = axes[1, 1]
+        full = excavation(self.roof, self.section, right=self.right, left=self.left)
+        ax.plot(full.y, full.over_area, label="over-break")
+        ax.plot(full.y, full.under_area, label="under-break")
+        ax.axvspan(*self.window, color="0.9", label="steady window")
+        ax.set_xlabel("Y along the roadway (m)")
+        ax.set_ylabel("area per metre of advance (m$^2$/m)")
+        ax.set_yscale("symlog", linthresh=1e-3)
+        ax.legend(fontsize=8)
+        ax.set_title("over- and under-break along the stretch", fontsize=9)
+        return fig
+
+    def save(self, folder: str) -> dict[str, str]:
+        """Write ``roof.npz``, ``right.npz``, ``left.npz`` and ``summary.json`` into `folder`."""
+        import json
+        import os
+
+        os.makedirs(folder, exist_ok=True)
+        out = {}
+        for name in ("roof", "right", "left"):
+            out[name] = os.path.join(folder, f"{name}.npz")
+            getattr(self, name).to_npz(out[name])
+        out["summary"] = os.path.join(folder, "summary.json")
+        with open(out["summary"], "w") as fh:
+            json.dump(self.summary(), fh, indent=2)
+        return out
+
+
+def _resolve_load(config: RoadheaderConfig, load: Any):
+    if isinstance(load, str):
+        if load not in LOAD_CHOICES:
+            raise ParameterError("load", load, " or ".join(repr(c) for c in LOAD_CHOICES)
+                                 + " or a load object")
+        if load == "none":
+            return None
+        base = CuttingLoad.from_config(config)
+        if load == "physical":
+            return base
+        from .presets import EBZ200_PAPER_CALIBRATION
+
+        return EBZ200_PAPER_CALIBRATION.apply(base)
+    if load is None or isinstance(load, (CuttingLoad, HarmonicLoad, SampledLoad)):
+        return load
+    raise ParameterTypeError(f"load must be one of {LOAD_CHOICES}, a CuttingLoad, HarmonicLoad, "
+                             f"SampledLoad or None, got {type(load).__name__}")
+
+
+def simulate_roadway(config: RoadheaderConfig, section: DesignSection | None = None, *,
+                     n_cycles: int = 8, load: Any = "calibrated", grid_spacing: float = 0.02,
+                     rtol: float = 1e-6, atol: float = 1e-12, **path_options: Any) -> Roadway:
+    """Cut `n_cycles` cycles of roadway and evaluate the surface the head leaves.
+
+    Parameters
+    ----------
+    config : RoadheaderConfig
+        Machine, head, dynamics, operation (feed step, extension) and cutting.
+    section : DesignSection, optional
+        Design cross-section; :func:`default_section` if None.
+    n_cycles : int
+        Number of cutting cycles (advances), >= 1.  The steady window needs
+        four for the EBZ200 (a ParameterError says how many when it is empty).
+    load : {"calibrated", "physical", "none"} or load object
+        The load on the boom over the whole path: the pick model of the
+        configuration scaled by the paper calibration (default: the paper's
+        swing of -1.23..+4.72 deg), the physical pick model, no vibration, or
+        any load :func:`~roadform.swing.simulate_swing` takes.  The load does
+        not follow the path's changes of direction (rows, links, contour):
+        one load for the whole cycle, as in the paper.
+    grid_spacing : float
+        Spacing of the roof (X, Y) and wall (Y, Z) grids, m, in [0.001, 0.5].
+    rtol, atol : float
+        Tolerances of the swing integration.
+    **path_options
+        Passed to :func:`~roadform.path.plan_cutting` (``row_spacing``,
+        ``sweep_speed``, ``lift_speed``, ``sump_time``, ``contour_pass``,
+        ``spacing``, ``first_advance``).
+
+    Returns
+    -------
+    Roadway
+
+    Examples
+    --------
+    >>> from roadform import presets
+    >>> way = simulate_roadway(presets.EBZ200, load="none", n_cycles=6, grid_spacing=0.05)
+    >>> round(way.window_length, 2) > 0
+    True
+    """
+    if not isinstance(config, RoadheaderConfig):
+        raise ParameterTypeError(f"config must be a RoadheaderConfig, got {type(config).__name__}")
+    section = default_section() if section is None else section
+    if isinstance(n_cycles, bool) or not isinstance(n_cycles, numbers.Integral) or not 1 <= n_cycles <= 1000:
+        raise ParameterError("n_cycles", n_cycles, "an integer in [1, 1000]")
+    spacing = positive("grid_spacing", grid_spacing, unit="m")
+    if not 1e-3 <= spacing <= 0.5:
+        raise ParameterError("grid_spacing", grid_spacing, "[0.001, 0.5] m")
+    load = _resolve_load(config, load)
+    path = plan_cutting(config, section, n_cycles=int(n_cycles), **path_options)
+
+    def poses_of(theta2: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        pose = forward_kinematics(config.machine, path.theta1, theta2, path.d, path.d0)
+        return np.asarray(pose.position), np.asarray(pose.axis)
+
+    def steady_window(origin: np.ndarray, axis: np.ndarray) -> tuple[float, float]:
+        # beyond the reach of a cycle before the first and of one after the last
+        first, last = path.cycle == 0, path.cycle == path.cycle.max()
+        lo_first, hi_first = _extent(config, origin[first], axis[first], 1)
+        lo_last, _ = _extent(config, origin[last], axis[last], 1)
+        window = (hi_first - path.step, lo_last + path.step)
+        if not window[0] < window[1]:
+            reach = hi_first - lo_first
+            need = int(math.floor(reach / path.step - 1.0)) + 1
+            raise ParameterError("n_cycles", n_cycles,
+                                 f"enough cycles for a steady window (here {need} or more): one cycle's "
+                                 f"head reaches {reach:.2f} m along Y and the feed step is {path.step:g} m")
+        return window
+
+    theta2 = path.theta2
+    steady_window(*poses_of(theta2))  # fail before the swing if the window cannot open
+    swing = None
+    if load is not None:
+        # about 200 steps per second of cutting for the EBZ200; the limit only guards against a hang
+        swing = simulate_swing(config, (0.0, path.duration), load, t_eval=path.swing_times(),
+                               rtol=rtol, atol=atol, max_steps=max(1_000_000, int(2000 * path.duration)))
+        theta2 = path.poses(swing)["theta2"]
+    origin, axis = poses_of(theta2)
+    window = steady_window(origin, axis)
+
+    # grids over everything the heads reach (the excavation raster is the roof's X
+    # grid and the walls' Z grid, so over-break beyond them would go unseen)
+    x_min, x_max, z_min, _ = section.bounds
+    (x_lo, x_hi), (y_lo, y_hi), (_, z_hi) = (_extent(config, origin, axis, k) for k in range(3))
+    x = np.arange(min(x_lo, x_min) - spacing, max(x_hi, x_max) + 1.5 * spacing, spacing)
+    y = np.arange(y_lo, y_hi + spacing / 2, spacing)
+    z = np.arange(z_min, z_hi + 1.5 * spacing, spacing)
+    args = (config, path.theta1, theta2, path.d, path.d0)
+    roof = roof_surface(*args, x, y)
+    right = wall_surface(*args, y, z, side="right")
+    left = wall_surface(*args, y, z, side="left")
+    keep = (y >= window[0]) & (y <= window[1])
+    if keep.sum() < 2:
+        raise InputError(f"the steady window Y {window[0]:.3f}..{window[1]:.3f} m holds fewer than 2 "
+                         f"grid rows at grid_spacing {spacing:g} m: use more cycles or a finer grid")
+    ex = excavation(_rows(roof, keep), section, right=_rows(right, keep), left=_rows(left, keep))
+    return Roadway(config, section, path, swing, theta2, roof, right, left,
+                   (float(y[keep][0]), float(y[keep][-1])), ex)

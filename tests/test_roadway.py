@@ -1,0 +1,119 @@
+"""simulate_roadway: the path -> swing -> surface -> excavation chain, checked against independent results."""
+
+import dataclasses
+import json
+import math
+
+import numpy as np
+import pytest
+
+import roadform as rf
+from roadform.cli import main
+from roadform.errors import ParameterError
+from roadform.presets import EBZ200
+
+RECT = rf.DesignSection.rectangle(4.0, 3.6)
+R1 = EBZ200.head.crown_radius
+STEP = EBZ200.operation.feed_step
+
+
+def _window_rows(way, other):
+    """Index pairs of `way`'s window rows in `other` (same Y grid spacing, possibly shifted start)."""
+    y = way.roof.v
+    keep = np.flatnonzero((y >= way.window[0]) & (y <= way.window[1]))
+    j = np.rint((y[keep] - other.roof.v[0]) / (y[1] - y[0])).astype(int)
+    np.testing.assert_allclose(other.roof.v[j], y[keep], atol=1e-9)
+    return keep, j
+
+
+def test_steady_window_is_not_changed_by_more_cycles():
+    """No vibration: adding a cycle after the last or before the first leaves the window's rows as they are."""
+    kw = dict(load="none", grid_spacing=0.05)
+    way = rf.simulate_roadway(EBZ200, RECT, n_cycles=5, **kw)
+    assert way.window_length > 0.5
+    later = rf.simulate_roadway(EBZ200, RECT, n_cycles=6, **kw)
+    earlier = rf.simulate_roadway(EBZ200, RECT, n_cycles=6, first_advance=-STEP, **kw)
+    for other in (later, earlier):
+        keep, j = _window_rows(way, other)
+        np.testing.assert_array_equal(way.roof.covered[keep], other.roof.covered[j])
+        np.testing.assert_allclose(way.roof.h.filled(0)[keep], other.roof.h.filled(0)[j], atol=1e-12)
+        for side in ("right", "left"):
+            a, b = getattr(way, side), getattr(other, side)
+            np.testing.assert_allclose(a.h.filled(0)[:, keep], b.h.filled(0)[:, j], atol=1e-12)
+    # ...while rows outside it do change when a cycle is added after the last
+    y = way.roof.v
+    beyond = np.flatnonzero(y > way.window[1] + 0.3)
+    assert np.any(np.abs(way.roof.h.filled(0)[beyond] - later.roof.h.filled(0)[beyond]) > 1e-3)
+
+
+def test_roof_cusps_equal_the_exact_2d_envelope_at_the_top_rows_lift():
+    """No vibration: along Y at X = 0 the roof is the 2-D envelope of Fig. 9 at the top row's lift angle."""
+    spacing = 0.005
+    way = rf.simulate_roadway(EBZ200, RECT, n_cycles=5, load="none", grid_spacing=spacing)
+    path = way.path
+    top = (path.kind == 1) & np.isclose(path.z, path.z[path.kind == 1].max())
+    lift = float(path.theta2[top][np.argmin(np.abs(path.x[top]))])
+    cfg = EBZ200.replace(operation=dataclasses.replace(EBZ200.operation, lift_angle=lift))
+    exact = rf.roof_profile(cfg, n_cuts=12).metrics().R_max
+    m = way.roughness()
+    xs = way.excavation.x[(way.excavation.x >= way.roof_span[0]) & (way.excavation.x <= way.roof_span[1])]
+    at_centre = m.R_max[np.argmin(np.abs(xs))]
+    # the grid can miss a cusp's bottom by half a spacing on a flank of slope s = c / sqrt(r1^2 - c^2)
+    c = STEP / 2
+    tol = spacing / 2 * c / math.sqrt(R1 * R1 - c * c) + 1e-4
+    assert at_centre == pytest.approx(exact, abs=tol)
+    assert at_centre < R1 - math.sqrt(R1 * R1 - c * c)  # the cone shaves the crown scallop at this lift
+
+
+def test_no_vibration_never_over_breaks_and_the_swing_over_breaks_by_the_crown_lift():
+    plain = rf.simulate_roadway(EBZ200, RECT, n_cycles=5, load="none", grid_spacing=0.02)
+    assert plain.swing is None and plain.excavation.over_volume == 0.0
+    assert plain.excavation.under_volume > 0.0  # scallops between rows and cycles, the corners
+    spacing = 0.02
+    way = rf.simulate_roadway(EBZ200, RECT, n_cycles=5, load="calibrated", grid_spacing=spacing)
+    assert way.swing.theta.max() == pytest.approx(math.radians(4.72), abs=math.radians(0.05))
+    np.testing.assert_allclose(way.theta2 - way.path.theta2, way.swing.theta)
+    # how far the crowns rise above the design roof, from the kinematics alone
+    pose = rf.forward_kinematics(EBZ200.machine, way.path.theta1, way.theta2, way.path.d, way.path.d0)
+    oj = np.asarray(pose.position) - R1 * np.asarray(pose.axis)
+    rise = oj[:, 2] + R1 - RECT.bounds[3]
+    lo, hi = way.window
+    inside = (oj[:, 1] >= lo) & (oj[:, 1] <= hi)
+    near = (oj[:, 1] >= lo - R1) & (oj[:, 1] <= hi + R1)
+    depth = way.excavation.over_depth
+    assert rise[inside].max() - spacing <= depth <= rise[near].max() + spacing
+    s = way.summary()
+    assert s["over_break_m2_per_m"] == pytest.approx(way.excavation.over_volume / way.window_length)
+    assert s["swing_max_deg"] == pytest.approx(math.degrees(way.swing.theta.max()))
+
+
+def test_result_object_repr_plot_save(tmp_path):
+    way = rf.simulate_roadway(EBZ200, n_cycles=5, load="none", grid_spacing=0.05)
+    assert way.section.kind == "arch" and "Roadway(arch" in repr(way) and "window Y" in repr(way)
+    cs = way.cross_section_at(sum(way.window) / 2)
+    assert np.nanmax(cs["roof_z"]) == pytest.approx(way.section.bounds[3], abs=0.06)
+    with pytest.raises(ParameterError, match="y"):
+        way.cross_section_at(-100.0)
+    files = way.save(tmp_path / "out")
+    summary = json.loads(open(files["summary"]).read())
+    assert summary["over_break_m2_per_m"] == 0.0
+    back = rf.surface.load_surface(files["roof"])
+    np.testing.assert_array_equal(back.covered, way.roof.covered)
+    fig = way.plot()
+    assert len(fig.axes) >= 4
+    import matplotlib.pyplot as plt
+
+    plt.close(fig)
+
+
+def test_cli_roadway(tmp_path, capsys):
+    out = tmp_path / "road"
+    assert main(["roadway", "--cycles", "5", "--load", "none", "--grid-mm", "50", "--section",
+                 "rect:4.0,3.6", "--out", str(out)]) == 0
+    text = capsys.readouterr().out
+    assert "steady window" in text and "under-break" in text
+    assert (out / "roadway.png").stat().st_size > 10_000 and (out / "summary.json").exists()
+    for bad, fragment in ((["--section", "oval:1"], "--section"), (["--grid-mm", "0.1"], "--grid-mm"),
+                          (["--cycles", "2"], "n_cycles")):
+        assert main(["roadway", "--no-plot", "--out", str(out), *bad]) != 0
+        assert fragment in capsys.readouterr().err
