@@ -142,36 +142,17 @@ def run_simulate(args: argparse.Namespace) -> int:
     return run_swing(args)
 
 
-def parse_section(text: str):
-    """A design section from ``arch:WIDTH,WALL_HEIGHT,RISE`` or ``rect:WIDTH,HEIGHT`` (m)."""
-    from .section import DesignSection
-
-    kind, _, numbers_text = text.partition(":")
-    shapes = {"arch": (DesignSection.arch, 3, "arch:WIDTH,WALL_HEIGHT,RISE"),
-              "rect": (DesignSection.rectangle, 2, "rect:WIDTH,HEIGHT")}
-    if kind not in shapes:
-        raise RoadformError(f"--section {text!r}: expected arch:WIDTH,WALL_HEIGHT,RISE or "
-                            "rect:WIDTH,HEIGHT (m)")
-    make, count, form = shapes[kind]
-    try:
-        values = [float(v) for v in numbers_text.split(",")]
-    except ValueError:
-        values = []
-    if len(values) != count:
-        raise RoadformError(f"--section {text!r}: expected {form} with {count} numbers (m)")
-    return make(*values)
-
-
 def run_roadway(args: argparse.Namespace) -> int:
     """Cut a stretch of roadway: path, swing, 3-D surface, over/under-break, roughness."""
     import time
 
     from .roadway import simulate_roadway
+    from .section import DesignSection
 
     if not 1.0 <= args.grid_mm <= 500.0:
         raise RoadformError(f"--grid-mm = {args.grid_mm!r} is not allowed; allowed: [1, 500] mm")
     config = _config_from(args)
-    section = parse_section(args.section)
+    section = DesignSection.from_spec(args.section)
     print(f"roadform {__version__}: {config.name}, {section.kind} section {section.area:.2f} m^2, "
           f"{args.cycles} cycles of {config.operation.feed_step * 1e3:.0f} mm, load {args.load!r} "
           "(MODEL.md sec. 7-8)")
@@ -329,7 +310,10 @@ def build_parser() -> argparse.ArgumentParser:
                                     "  [axes]\n"
                                     "  lift_angle_deg = [25, 35, 45]\n"
                                     "  pressure_MPa = [18, 20, 25]\n"
-                                    "  [settings]                  # optional: duration, n_cuts, load, rtol\n"
+                                    "  [settings]                  # optional: duration, n_cuts, load, rtol,\n"
+                                    "                              # and for the roadway outputs (over_break,\n"
+                                    "                              # under_break, roof_Sa, ...): section,\n"
+                                    "                              # n_cycles, grid_spacing\n"
                                     "  duration = 5.0\n"
                                     "  [run]                       # optional: executor, chunk_size, store\n"
                                     "  store = \"checkpoints\"")

@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 
 from ._checks import finite_rows, in_range, positive
-from .errors import ParameterError
+from .errors import ParameterError, ParameterTypeError
 
 __all__ = ["DesignSection"]
 
@@ -90,6 +90,26 @@ class DesignSection:
         roof[-1] = [c - w / 2, f + hw]
         corners = np.array([[c - w / 2, f], [c + w / 2, f]])
         return cls(np.vstack([corners, roof]), kind="arch")
+
+    @classmethod
+    def from_spec(cls, spec: str) -> "DesignSection":
+        """A section from text: ``"arch:WIDTH,WALL_HEIGHT,RISE"`` or ``"rect:WIDTH,HEIGHT"`` (m).
+
+        The form the command line and sweep files use, e.g. ``"arch:5.0,3.2,1.2"``.
+        """
+        if not isinstance(spec, str):
+            raise ParameterTypeError(f"section spec must be a string, got {type(spec).__name__}")
+        kind, _, numbers_text = spec.partition(":")
+        shapes = {"arch": (cls.arch, 3, "arch:WIDTH,WALL_HEIGHT,RISE"),
+                  "rect": (cls.rectangle, 2, "rect:WIDTH,HEIGHT")}
+        make, count, form = shapes.get(kind, (None, 0, ""))
+        try:
+            values = [float(v) for v in numbers_text.split(",")]
+        except ValueError:
+            values = []
+        if make is None or len(values) != count:
+            raise ParameterError("section", spec, "arch:WIDTH,WALL_HEIGHT,RISE or rect:WIDTH,HEIGHT (m)")
+        return make(*values)
 
     @classmethod
     def polygon(cls, points: Any) -> "DesignSection":

@@ -24,7 +24,7 @@ from .cutting import CuttingLoad
 from .errors import ParameterError, ParameterTypeError
 from .picks import PickLayout
 
-__all__ = ["OUTPUTS", "StudySettings", "evaluate", "field_names", "set_fields"]
+__all__ = ["OUTPUTS", "ROADWAY_OUTPUTS", "StudySettings", "evaluate", "field_names", "set_fields"]
 
 #: outputs :func:`evaluate` can compute, with their units
 OUTPUTS: dict[str, str] = {
@@ -32,7 +32,13 @@ OUTPUTS: dict[str, str] = {
     "Rsk": "1", "Rku": "1",
     "swing_max_deg": "deg", "swing_min_deg": "deg",
     "natural_frequency": "Hz", "mean_power": "W",
+    # a roadway stretch (simulate_roadway), in its steady window
+    "over_break": "m^2/m", "under_break": "m^2/m", "over_break_depth": "m", "under_break_depth": "m",
+    "roof_Sa": "m", "roof_Sq": "m", "roof_Sz": "m", "roof_R_max": "m",
 }
+#: the outputs that need a whole roadway stretch (seconds per point, not milliseconds)
+ROADWAY_OUTPUTS = ("over_break", "under_break", "over_break_depth", "under_break_depth",
+                   "roof_Sa", "roof_Sq", "roof_Sz", "roof_R_max")
 DEFAULT_OUTPUTS = ("R_max", "R_avg", "swing_max_deg", "swing_min_deg")
 
 
@@ -90,12 +96,21 @@ class StudySettings:
         or the physical one.
     rtol : float
         Relative tolerance of the swing ODE (atol = rtol * 1e-6 rad).
+    section : str
+        Design section of the roadway outputs, ``"arch:W,H,RISE"`` or ``"rect:W,H"`` (m).
+    n_cycles : int
+        Cutting cycles of the roadway outputs (>= 4 for the EBZ200's steady window).
+    grid_spacing : float
+        Grid of the roadway outputs' height maps, m.
     """
 
     duration: float = 5.0
     n_cuts: int = 12
     load: str = "calibrated"
     rtol: float = 1e-6
+    section: str = "arch:5.0,3.2,1.2"
+    n_cycles: int = 8
+    grid_spacing: float = 0.02
 
     def __post_init__(self) -> None:
         if not (isinstance(self.duration, (int, float)) and math.isfinite(self.duration) and self.duration > 0):
@@ -106,6 +121,17 @@ class StudySettings:
             raise ParameterError("StudySettings.load", self.load, "'calibrated' or 'physical'")
         if not (isinstance(self.rtol, float) and 1e-12 <= self.rtol < 1):
             raise ParameterError("StudySettings.rtol", self.rtol, "[1e-12, 1)")
+        from .section import DesignSection
+
+        try:
+            DesignSection.from_spec(self.section)
+        except (ParameterError, ParameterTypeError):
+            raise ParameterError("StudySettings.section", self.section,
+                                 "arch:WIDTH,WALL_HEIGHT,RISE or rect:WIDTH,HEIGHT (m)") from None
+        if isinstance(self.n_cycles, bool) or not isinstance(self.n_cycles, int) or not 1 <= self.n_cycles <= 1000:
+            raise ParameterError("StudySettings.n_cycles", self.n_cycles, "an integer in [1, 1000]")
+        if not (isinstance(self.grid_spacing, (int, float)) and 1e-3 <= self.grid_spacing <= 0.5):
+            raise ParameterError("StudySettings.grid_spacing", self.grid_spacing, "[0.001, 0.5] m")
 
     def cut_times(self) -> np.ndarray:
         """Feed schedule of the profile: cut k takes the swing at ``(k + 1/2) duration / n_cuts``."""
@@ -142,6 +168,8 @@ def evaluate(config: RoadheaderConfig, outputs: Iterable[str] = DEFAULT_OUTPUTS,
     swing = simulate_swing(config, (0.0, settings.duration), load, t_eval=t, rtol=settings.rtol,
                            atol=settings.rtol * 1e-6, resonance_band=None)
     result: dict[str, float] = {}
+    if any(o in ROADWAY_OUTPUTS for o in outputs):
+        result.update(_roadway_outputs(config, settings, [o for o in outputs if o in ROADWAY_OUTPUTS]))
     need_profile = any(o.startswith("R") for o in outputs)
     if need_profile:
         per_cut = np.interp(t_cuts, swing.t, swing.theta)
@@ -155,6 +183,26 @@ def evaluate(config: RoadheaderConfig, outputs: Iterable[str] = DEFAULT_OUTPUTS,
             result[name] = swing_model(config).natural_frequency
         elif name == "mean_power":
             result[name] = float(swing.forces.power.mean())
+        elif name in ROADWAY_OUTPUTS:
+            continue
         else:
             result[name] = float(getattr(metrics, name))
-    return result
+    return {name: result[name] for name in outputs}
+
+
+def _roadway_outputs(config: RoadheaderConfig, settings: StudySettings,
+                     names: list[str]) -> dict[str, float]:
+    """The roadway outputs of one configuration (SI units) from :func:`simulate_roadway`."""
+    from .roadway import simulate_roadway
+    from .section import DesignSection
+
+    way = simulate_roadway(config, DesignSection.from_spec(settings.section), n_cycles=settings.n_cycles,
+                           load=settings.load, grid_spacing=settings.grid_spacing, rtol=settings.rtol,
+                           atol=settings.rtol * 1e-6)
+    ex, rough = way.excavation, way.roughness()
+    values = {"over_break": ex.over_volume / way.window_length,
+              "under_break": ex.under_volume / way.window_length,
+              "over_break_depth": ex.over_depth, "under_break_depth": ex.under_depth,
+              "roof_Sa": rough.Sa, "roof_Sq": rough.Sq, "roof_Sz": rough.Sz,
+              "roof_R_max": float(np.max(rough.R_max))}
+    return {name: values[name] for name in names}

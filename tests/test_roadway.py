@@ -113,7 +113,27 @@ def test_cli_roadway(tmp_path, capsys):
     text = capsys.readouterr().out
     assert "steady window" in text and "under-break" in text
     assert (out / "roadway.png").stat().st_size > 10_000 and (out / "summary.json").exists()
-    for bad, fragment in ((["--section", "oval:1"], "--section"), (["--grid-mm", "0.1"], "--grid-mm"),
+    for bad, fragment in ((["--section", "oval:1"], "section"), (["--grid-mm", "0.1"], "--grid-mm"),
                           (["--cycles", "2"], "n_cycles")):
         assert main(["roadway", "--no-plot", "--out", str(out), *bad]) != 0
         assert fragment in capsys.readouterr().err
+
+
+def test_roadway_outputs_in_a_sweep_equal_direct_runs():
+    """over_break etc. as sweep outputs: each point is simulate_roadway on the changed configuration."""
+    settings = rf.study.StudySettings(section="rect:4.0,3.6", n_cycles=5, grid_spacing=0.05)
+    ds = rf.sweep(EBZ200, {"feed_step_mm": [450.0, 550.0]}, ["over_break", "under_break", "roof_R_max"],
+                  settings=settings, executor="serial", progress=False)
+    assert ds["over_break"].attrs["units"] == "m^2/m"
+    for k, step_mm in enumerate((450.0, 550.0)):
+        cfg = rf.study.set_fields(EBZ200, {"feed_step_mm": step_mm})
+        way = rf.simulate_roadway(cfg, RECT, n_cycles=5, load="calibrated", grid_spacing=0.05)
+        assert float(ds["over_break"][k]) == pytest.approx(way.excavation.over_volume / way.window_length,
+                                                           rel=1e-12)
+        assert float(ds["under_break"][k]) == pytest.approx(way.excavation.under_volume / way.window_length,
+                                                            rel=1e-12)
+        assert float(ds["roof_R_max"][k]) == pytest.approx(float(np.max(way.roughness().R_max)), rel=1e-12)
+    # a coarser feed leaves deeper scallops between the cycles on the roof
+    assert float(ds["roof_R_max"][1]) > float(ds["roof_R_max"][0])
+    with pytest.raises(ParameterError, match="StudySettings.section"):
+        rf.study.StudySettings(section="oval")
