@@ -154,11 +154,12 @@ def run_roadway(args: argparse.Namespace) -> int:
     config = _config_from(args)
     section = DesignSection.from_spec(args.section)
     print(f"roadform {__version__}: {config.name}, {section.kind} section {section.area:.2f} m^2, "
-          f"{args.cycles} cycles of {config.operation.feed_step * 1e3:.0f} mm, load {args.load!r} "
+          f"{args.cycles} cycles of {config.operation.feed_step * 1e3:.0f} mm, load {args.load!r}"
+          f"{' following the path' if args.follow_path else ''} "
           "(MODEL.md sec. 7-8)")
     start = time.perf_counter()
     way = simulate_roadway(config, section, n_cycles=args.cycles, load=args.load,
-                           grid_spacing=args.grid_mm * 1e-3)
+                           follow_path=args.follow_path, grid_spacing=args.grid_mm * 1e-3)
     elapsed = time.perf_counter() - start
     s = way.summary()
     print(f"  path: {way.path}")
@@ -286,6 +287,9 @@ def build_parser() -> argparse.ArgumentParser:
     road.add_argument("--cycles", type=int, default=8, help="cutting cycles (default 8)")
     road.add_argument("--load", default="calibrated", choices=["calibrated", "physical", "none"],
                       help="load on the boom (default calibrated: the paper's swing range)")
+    road.add_argument("--follow-path", action="store_true",
+                      help="the pick load follows the path's motion (rows, links, contour); "
+                           "needs --load physical")
     road.add_argument("--grid-mm", type=float, default=20.0, help="grid spacing, mm (default 20)")
     road.add_argument("--out", default="roadform-roadway", help="output folder (default roadform-roadway)")
     road.add_argument("--no-plot", action="store_true", help="do not save the figure")
@@ -313,7 +317,7 @@ def build_parser() -> argparse.ArgumentParser:
                                     "  [settings]                  # optional: duration, n_cuts, load, rtol,\n"
                                     "                              # and for the roadway outputs (over_break,\n"
                                     "                              # under_break, roof_Sa, ...): section,\n"
-                                    "                              # n_cycles, grid_spacing\n"
+                                    "                              # n_cycles, grid_spacing, follow_path\n"
                                     "  duration = 5.0\n"
                                     "  [run]                       # optional: executor, chunk_size, store\n"
                                     "  store = \"checkpoints\"")

@@ -31,6 +31,7 @@ Lengths in m, angles in rad, areas in m^2, volumes in m^3.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import numbers
 from dataclasses import dataclass
@@ -41,7 +42,7 @@ import numpy as np
 from ._checks import positive
 from ._plotting import pyplot
 from .config import RoadheaderConfig
-from .cutting import CuttingLoad
+from .cutting import CutForces, CuttingLoad
 from .errors import InputError, ParameterError, ParameterTypeError
 from .kinematics import forward_kinematics
 from .path import CuttingPath, plan_cutting
@@ -50,7 +51,7 @@ from .surface import Excavation, Surface, SurfaceMetrics, excavation, head_solid
     wall_surface
 from .swing import HarmonicLoad, SampledLoad, SwingResult, simulate_swing
 
-__all__ = ["Roadway", "simulate_roadway", "default_section"]
+__all__ = ["Roadway", "PathLoad", "simulate_roadway", "default_section", "motion_runs"]
 
 #: load choices by name (see :func:`simulate_roadway`)
 LOAD_CHOICES = ("physical", "calibrated", "none")
@@ -88,6 +89,111 @@ def _extent(config: RoadheaderConfig, origin: np.ndarray, axis: np.ndarray,
         c = origin[:, k] + a * uk
         lo, hi = np.minimum(lo, c - r * side), np.maximum(hi, c + r * side)
     return float(lo.min()), float(hi.max())
+
+
+@dataclass(frozen=True, eq=False)
+class PathLoad:
+    """The pick load following a cutting path: one :class:`CuttingLoad` per run of steady motion.
+
+    Run k holds from ``starts[k]`` to the next start; its load has the run's
+    speed and motion angle in the head's cross-section.  Evaluated like the
+    single loads (``moment``, ``forces``) so that a :class:`SwingResult` over
+    the path reports the load it was integrated with.
+    """
+
+    starts: np.ndarray
+    loads: tuple[CuttingLoad, ...]
+
+    def _runs(self, t: np.ndarray) -> np.ndarray:
+        return np.clip(np.searchsorted(self.starts, t, side="right") - 1, 0, len(self.loads) - 1)
+
+    def moment(self, t: Any) -> np.ndarray:
+        """Moment about the lift pivot at times `t` (s), N m."""
+        t = np.asarray(t, dtype=np.float64)
+        out = np.empty(t.shape)
+        flat, runs = t.ravel(), self._runs(t.ravel())
+        for k in np.unique(runs):
+            out.ravel()[runs == k] = self.loads[k].moment(flat[runs == k])
+        return out
+
+    def forces(self, t: Any) -> CutForces:
+        """Resultant forces, torque and engaged picks at times `t` (s), run by run."""
+        t = np.array(t, dtype=np.float64, ndmin=1)
+        runs = self._runs(t)
+        parts = {k: self.loads[k].forces(t[runs == k]) for k in np.unique(runs)}
+        fields = {}
+        for name in ("f_slew", "f_lift", "f_axial", "torque", "n_engaged", "moment"):
+            fields[name] = np.empty(t.shape, dtype=getattr(next(iter(parts.values())), name).dtype)
+            for k, f in parts.items():
+                fields[name][runs == k] = getattr(f, name)
+        return CutForces(t, head_speed=self.loads[0].head_speed, **fields)
+
+    def __repr__(self) -> str:
+        return f"PathLoad({len(self.loads)} runs of steady motion, {self.loads[0]!r} ...)"
+
+
+def motion_runs(config: RoadheaderConfig, path: CuttingPath, *, angle_tolerance: float = math.radians(3.0),
+                speed_tolerance: float = 0.03) -> list[tuple[int, int, float, float]]:
+    """Split a path into runs of steady head motion in the head's cross-section.
+
+    The velocity of the crown centre between consecutive poses, projected on
+    the head frame's e1 (slew direction) and e3 (the boom's up normal), gives
+    the speed and the motion angle chi (0: towards +e1, pi/2: along +e3) of
+    the pick model; the axial part of the velocity (along the boom) is not a
+    sweep and gives no chip.  The jump from one cycle's last pose to the next
+    cycle's first is a repositioning: speed 0, a run of its own.
+
+    Returns
+    -------
+    list of (i0, i1, speed, chi)
+        Poses ``i0..i1`` (inclusive) move with `speed` (m/s) at angle `chi` (rad).
+    """
+    pose = forward_kinematics(config.machine, path.theta1, path.theta2, path.d, path.d0)
+    oj = np.asarray(pose.position) - config.head.crown_radius * np.asarray(pose.axis)
+    rot = np.asarray(pose.rotation)
+    v = np.diff(oj, axis=0) / np.diff(path.t)[:, None]
+    a = np.einsum("ij,ij->i", v, rot[:-1, :, 0])
+    b = np.einsum("ij,ij->i", v, rot[:-1, :, 2])
+    speed, chi = np.hypot(a, b), np.arctan2(b, a)
+    # the step from one cycle's last pose to the next one's first is a repositioning, not a cut
+    moving = path.cycle[1:] != path.cycle[:-1]
+    speed[moving], chi[moving] = 0.0, 0.0
+    label = np.where(moving, -1, path.kind[1:])  # the interval's segment kind (that of its end pose)
+    runs, i0 = [], 0
+    for i in range(1, speed.size + 1):
+        if i < speed.size:
+            turn = abs(math.remainder(chi[i] - chi[i0], 2 * math.pi))
+            steady = (label[i] == label[i0]
+                      and abs(speed[i] - speed[i0]) <= speed_tolerance * max(speed[i0], 1e-9)
+                      and (turn <= angle_tolerance or speed[i0] < 1e-9))
+            if steady:
+                continue
+        seg = slice(i0, i)
+        mean_chi = math.atan2(float(np.sum(speed[seg] * np.sin(chi[seg]))),
+                              float(np.sum(speed[seg] * np.cos(chi[seg]))))
+        runs.append((i0, i, float(np.mean(speed[seg])), mean_chi))
+        i0 = i
+    return runs
+
+
+def _swing_following(config: RoadheaderConfig, path: CuttingPath, load: CuttingLoad, rtol: float,
+                     atol: float) -> SwingResult:
+    """The swing over the path with the load of each run of steady motion, continued run to run."""
+    runs = motion_runs(config, path)
+    theta, theta_dot = np.empty(path.n_poses), np.empty(path.n_poses)
+    state, loads = (0.0, 0.0), []
+    nfev = naccept = nreject = 0
+    for i0, i1, speed, chi in runs:
+        piece = dataclasses.replace(load, sweep_speed=speed, motion_angle=chi)
+        res = simulate_swing(config, (path.t[i0], path.t[i1]), piece, t_eval=path.t[i0:i1 + 1], y0=state,
+                             rtol=rtol, atol=atol, resonance_band=None,
+                             max_steps=max(1_000_000, int(2000 * (path.t[i1] - path.t[i0]))))
+        theta[i0:i1 + 1], theta_dot[i0:i1 + 1] = res.theta, res.theta_dot
+        state = (float(res.theta[-1]), float(res.theta_dot[-1]))
+        loads.append(res.load)
+        nfev, naccept, nreject = nfev + res.nfev, naccept + res.naccept, nreject + res.nreject
+    path_load = PathLoad(np.array([path.t[r[0]] for r in runs]), tuple(loads))
+    return SwingResult(path.t, theta, theta_dot, nfev, naccept, nreject, res.model, path_load, rtol, atol)
 
 
 @dataclass(frozen=True, eq=False)
@@ -267,8 +373,9 @@ def _resolve_load(config: RoadheaderConfig, load: Any):
 
 
 def simulate_roadway(config: RoadheaderConfig, section: DesignSection | None = None, *,
-                     n_cycles: int = 8, load: Any = "calibrated", grid_spacing: float = 0.02,
-                     rtol: float = 1e-6, atol: float = 1e-12, **path_options: Any) -> Roadway:
+                     n_cycles: int = 8, load: Any = "calibrated", follow_path: bool = False,
+                     grid_spacing: float = 0.02, rtol: float = 1e-6, atol: float = 1e-12,
+                     **path_options: Any) -> Roadway:
     """Cut `n_cycles` cycles of roadway and evaluate the surface the head leaves.
 
     Parameters
@@ -284,9 +391,15 @@ def simulate_roadway(config: RoadheaderConfig, section: DesignSection | None = N
         The load on the boom over the whole path: the pick model of the
         configuration scaled by the paper calibration (default: the paper's
         swing of -1.23..+4.72 deg), the physical pick model, no vibration, or
-        any load :func:`~roadform.swing.simulate_swing` takes.  The load does
-        not follow the path's changes of direction (rows, links, contour):
-        one load for the whole cycle, as in the paper.
+        any load :func:`~roadform.swing.simulate_swing` takes.
+    follow_path : bool
+        False (default, as in the paper): one load for the whole path.  True
+        (an uncalibrated CuttingLoad only, e.g. ``load="physical"``): the pick
+        load follows the path, with the speed
+        and motion angle of each run of steady motion (:func:`motion_runs`):
+        rows slew one way or the other, links lift or lower, the contour
+        turns; sumping is axial and cuts no chip in the pick model.  The
+        swing state carries over from run to run.
     grid_spacing : float
         Spacing of the roof (X, Y) and wall (Y, Z) grids, m, in [0.001, 0.5].
     rtol, atol : float
@@ -339,7 +452,18 @@ def simulate_roadway(config: RoadheaderConfig, section: DesignSection | None = N
     theta2 = path.theta2
     steady_window(*poses_of(theta2))  # fail before the swing if the window cannot open
     swing = None
-    if load is not None:
+    if follow_path and not isinstance(load, CuttingLoad):
+        raise ParameterError("follow_path", follow_path, "False unless the load is a pick load "
+                             "('physical', 'calibrated' or a CuttingLoad)")
+    if follow_path and (load.moment_offset, load.moment_gain) != (0.0, 1.0):
+        raise ParameterError("follow_path", follow_path,
+                             "False for a calibrated load: the paper calibration was fitted to the "
+                             "slewing cut and does not carry over to lifting and turning (use "
+                             "load='physical')")
+    if follow_path:
+        swing = _swing_following(config, path, load, rtol, atol)
+        theta2 = path.poses(swing)["theta2"]
+    elif load is not None:
         # about 200 steps per second of cutting for the EBZ200; the limit only guards against a hang
         swing = simulate_swing(config, (0.0, path.duration), load, t_eval=path.swing_times(),
                                rtol=rtol, atol=atol, max_steps=max(1_000_000, int(2000 * path.duration)))

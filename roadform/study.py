@@ -102,6 +102,8 @@ class StudySettings:
         Cutting cycles of the roadway outputs (>= 4 for the EBZ200's steady window).
     grid_spacing : float
         Grid of the roadway outputs' height maps, m.
+    follow_path : bool
+        Roadway outputs with the pick load following the path (``load="physical"`` only).
     """
 
     duration: float = 5.0
@@ -111,6 +113,7 @@ class StudySettings:
     section: str = "arch:5.0,3.2,1.2"
     n_cycles: int = 8
     grid_spacing: float = 0.02
+    follow_path: bool = False
 
     def __post_init__(self) -> None:
         if not (isinstance(self.duration, (int, float)) and math.isfinite(self.duration) and self.duration > 0):
@@ -132,6 +135,9 @@ class StudySettings:
             raise ParameterError("StudySettings.n_cycles", self.n_cycles, "an integer in [1, 1000]")
         if not (isinstance(self.grid_spacing, (int, float)) and 1e-3 <= self.grid_spacing <= 0.5):
             raise ParameterError("StudySettings.grid_spacing", self.grid_spacing, "[0.001, 0.5] m")
+        if not isinstance(self.follow_path, bool) or (self.follow_path and self.load != "physical"):
+            raise ParameterError("StudySettings.follow_path", self.follow_path,
+                                 "True or False; True only with load = 'physical'")
 
     def cut_times(self) -> np.ndarray:
         """Feed schedule of the profile: cut k takes the swing at ``(k + 1/2) duration / n_cuts``."""
@@ -197,7 +203,8 @@ def _roadway_outputs(config: RoadheaderConfig, settings: StudySettings,
     from .section import DesignSection
 
     way = simulate_roadway(config, DesignSection.from_spec(settings.section), n_cycles=settings.n_cycles,
-                           load=settings.load, grid_spacing=settings.grid_spacing, rtol=settings.rtol,
+                           load=settings.load, follow_path=settings.follow_path,
+                           grid_spacing=settings.grid_spacing, rtol=settings.rtol,
                            atol=settings.rtol * 1e-6)
     ex, rough = way.excavation, way.roughness()
     values = {"over_break": ex.over_volume / way.window_length,

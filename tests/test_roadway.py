@@ -137,3 +137,60 @@ def test_roadway_outputs_in_a_sweep_equal_direct_runs():
     assert float(ds["roof_R_max"][1]) > float(ds["roof_R_max"][0])
     with pytest.raises(ParameterError, match="StudySettings.section"):
         rf.study.StudySettings(section="oval")
+    with pytest.raises(ParameterError, match="StudySettings.follow_path"):
+        rf.study.StudySettings(follow_path=True)  # the default load is the calibrated one
+
+
+def test_motion_runs_follow_the_rows_links_and_repositioning():
+    path = rf.plan_cutting(EBZ200, RECT, n_cycles=2)
+    runs = rf.roadway.motion_runs(EBZ200, path)
+    assert runs[0][0] == 0 and runs[-1][1] == path.n_poses - 1
+    assert all(a[1] == b[0] for a, b in zip(runs, runs[1:]))  # contiguous, sharing end poses
+    rows = [r for r in runs if path.kind[r[1]] == 1 and path.cycle[r[0]] == path.cycle[r[1]]]
+    # rows slew along +-e1 at about the sweep speed; consecutive rows run opposite ways
+    assert all(min(abs(r[3]), abs(abs(r[3]) - math.pi)) < math.radians(1.0) for r in rows)
+    assert all(0.9 < r[2] / EBZ200.cutting.sweep_speed < 1.2 for r in rows)
+    signs = [np.sign(math.cos(r[3])) for r in rows]
+    flips = sum(a != b for a, b in zip(signs, signs[1:]))
+    assert flips >= len({path.z[r[0]] for r in rows}) - 2
+    links = [r for r in runs if path.kind[r[1]] == 2]
+    assert links and all(abs(r[3] - math.pi / 2) < math.radians(15.0) for r in links)  # lifting
+    repositions = [r for r in runs if path.cycle[r[0]] != path.cycle[r[1]]]
+    assert len(repositions) == 1 and repositions[0][2] == 0.0
+
+
+def test_path_following_load_resists_every_motion():
+    """The pick forces oppose the head's motion in every run (F . v < 0): the motion angle's sign is right."""
+    path = rf.plan_cutting(EBZ200, RECT, n_cycles=1)
+    load = rf.CuttingLoad.from_config(EBZ200)
+    swing = rf.roadway._swing_following(EBZ200, path, load, 1e-6, 1e-12)
+    cutting = 0
+    for i0, i1, speed, chi in rf.roadway.motion_runs(EBZ200, path):
+        if speed < 1e-3:
+            continue
+        f = swing.load.forces(np.linspace(path.t[i0], path.t[i1], 50))
+        # the planned motion in the face plane (X across ~ e1, Z up ~ e3), not motion_runs' angle
+        dx, dz = path.x[i1] - path.x[i0], path.z[i1] - path.z[i0]
+        if math.hypot(dx, dz) < 1e-6:  # sumping: along the roadway, no face-plane direction
+            continue
+        along = (f.f_slew * dx + f.f_lift * dz) / math.hypot(dx, dz)
+        assert along.mean() < 0.0, (i0, i1, chi)
+        cutting += 1
+    assert cutting > 20
+    # the state carries over: the swing is the solution of one ODE, continuous at every run's start
+    assert np.all(np.isfinite(swing.theta)) and np.abs(swing.theta).max() < math.radians(5.0)
+    m = swing.moment
+    assert m.shape == path.t.shape
+    # slewing the other way flips the lift force's sign: rows give swings of both signs
+    assert swing.theta.min() < 0.0 < swing.theta.max()
+
+
+def test_follow_path_in_simulate_roadway():
+    way = rf.simulate_roadway(EBZ200, RECT, n_cycles=5, load="physical", follow_path=True, grid_spacing=0.05)
+    plain = rf.simulate_roadway(EBZ200, RECT, n_cycles=5, load="physical", grid_spacing=0.05)
+    assert isinstance(way.swing.load, rf.roadway.PathLoad)
+    assert way.swing.theta.max() > plain.swing.theta.max() + math.radians(0.5)
+    with pytest.raises(ParameterError, match="follow_path"):
+        rf.simulate_roadway(EBZ200, RECT, n_cycles=5, load="calibrated", follow_path=True)
+    with pytest.raises(ParameterError, match="follow_path"):
+        rf.simulate_roadway(EBZ200, RECT, n_cycles=5, load="none", follow_path=True)
