@@ -395,11 +395,11 @@ def simulate_roadway(config: RoadheaderConfig, section: DesignSection | None = N
     follow_path : bool
         False (default, as in the paper): one load for the whole path.  True
         (an uncalibrated CuttingLoad only, e.g. ``load="physical"``): the pick
-        load follows the path, with the speed
-        and motion angle of each run of steady motion (:func:`motion_runs`):
-        rows slew one way or the other, links lift or lower, the contour
-        turns; sumping is axial and cuts no chip in the pick model.  The
-        swing state carries over from run to run.
+        load follows the path, with the speed and motion angle of each run of
+        steady motion (:func:`motion_runs`): rows slew one way or the other,
+        links lift or lower, the contour turns; the axial part of the motion
+        (sumping) cuts no chip in the pick model.  The swing state carries
+        over from run to run.
     grid_spacing : float
         Spacing of the roof (X, Y) and wall (Y, Z) grids, m, in [0.001, 0.5].
     rtol, atol : float
@@ -429,6 +429,16 @@ def simulate_roadway(config: RoadheaderConfig, section: DesignSection | None = N
     if not 1e-3 <= spacing <= 0.5:
         raise ParameterError("grid_spacing", grid_spacing, "[0.001, 0.5] m")
     load = _resolve_load(config, load)
+    if not isinstance(follow_path, bool):
+        raise ParameterTypeError(f"follow_path must be True or False, got {follow_path!r}")
+    if follow_path and not isinstance(load, CuttingLoad):
+        raise ParameterError("follow_path", follow_path, "False unless the load is a pick load "
+                             "('physical' or a CuttingLoad)")
+    if follow_path and (load.moment_offset, load.moment_gain) != (0.0, 1.0):
+        raise ParameterError("follow_path", follow_path,
+                             "False for a calibrated load: the paper calibration was fitted to the "
+                             "slewing cut and does not carry over to lifting and turning (use "
+                             "load='physical')")
     path = plan_cutting(config, section, n_cycles=int(n_cycles), **path_options)
 
     def poses_of(theta2: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -452,14 +462,6 @@ def simulate_roadway(config: RoadheaderConfig, section: DesignSection | None = N
     theta2 = path.theta2
     steady_window(*poses_of(theta2))  # fail before the swing if the window cannot open
     swing = None
-    if follow_path and not isinstance(load, CuttingLoad):
-        raise ParameterError("follow_path", follow_path, "False unless the load is a pick load "
-                             "('physical', 'calibrated' or a CuttingLoad)")
-    if follow_path and (load.moment_offset, load.moment_gain) != (0.0, 1.0):
-        raise ParameterError("follow_path", follow_path,
-                             "False for a calibrated load: the paper calibration was fitted to the "
-                             "slewing cut and does not carry over to lifting and turning (use "
-                             "load='physical')")
     if follow_path:
         swing = _swing_following(config, path, load, rtol, atol)
         theta2 = path.poses(swing)["theta2"]
