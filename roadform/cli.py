@@ -108,6 +108,20 @@ def run_swing(args: argparse.Namespace) -> int:
           f"{vibrated.metrics().R_max * 1e3:8.2f} mm   (paper: 435.1 mm), R_avg "
           f"{vibrated.metrics().R_avg * 1e3:.2f} mm")
 
+    way = None
+    if not args.no_roadway:
+        from .roadway import default_section, simulate_roadway
+
+        section = default_section()
+        print(f"\n3-D roadway: 8 cycles over the {section.kind} section ({section.area:.2f} m^2) under the "
+              "paper-calibrated load (MODEL.md sec. 7-8; 'roadform roadway' for options)")
+        try:
+            way = simulate_roadway(config, section, n_cycles=8, load="calibrated")
+        except RoadformError as exc:  # e.g. a configuration whose boom cannot reach the section
+            print(f"  skipped: {exc}")
+        else:
+            print(roadway_report(way))
+
     if not args.no_plot:
         try:
             from ._plotting import pyplot
@@ -132,7 +146,8 @@ def run_swing(args: argparse.Namespace) -> int:
         roof_png = os.path.join(args.out, "roof.png")
         fig.savefig(roof_png, dpi=110)
         plt.close(fig)
-        print(f"\nplots saved to {swing_png} and {roof_png}")
+        saved = [swing_png, roof_png] + ([_save_roadway_figure(way, args.out)] if way is not None else [])
+        print(f"\nplots saved to {', '.join(saved)}")
     return 0
 
 
@@ -161,32 +176,49 @@ def run_roadway(args: argparse.Namespace) -> int:
     way = simulate_roadway(config, section, n_cycles=args.cycles, load=args.load,
                            follow_path=args.follow_path, grid_spacing=args.grid_mm * 1e-3)
     elapsed = time.perf_counter() - start
-    s = way.summary()
-    print(f"  path: {way.path}")
-    if way.swing is not None:
-        print(f"  swing over the path: {s['swing_min_deg']:+.3f} .. {s['swing_max_deg']:+.3f} deg")
-    print(f"  steady window: Y {s['window_start_m']:.3f} .. {s['window_end_m']:.3f} m")
-    print(f"  over-break   {s['over_break_m2_per_m']:8.4f} m^2/m   deepest {s['over_break_depth_mm']:6.0f} mm")
-    print(f"  under-break  {s['under_break_m2_per_m']:8.4f} m^2/m   deepest {s['under_break_depth_mm']:6.0f} mm")
-    print(f"  roof deviation: Sa {s['roof_Sa_mm']:.2f} mm, Sq {s['roof_Sq_mm']:.2f} mm, "
-          f"Sz {s['roof_Sz_mm']:.1f} mm; Eq. 17 along Y: R_max {s['roof_R_max_mm']:.1f} mm, "
-          f"R_avg {s['roof_R_avg_mm']:.1f} mm")
+    print(roadway_report(way))
     print(f"  ({elapsed:.1f} s)")
     files = way.save(args.out)
     if not args.no_plot:
-        try:
-            from ._plotting import pyplot
-
-            plt = pyplot()
-        except ImportError as exc:
-            print(f"plots skipped: {exc}")
-        else:
-            fig = way.plot()
-            files["figure"] = os.path.join(args.out, "roadway.png")
-            fig.savefig(files["figure"], dpi=110)
-            plt.close(fig)
+        figure = _save_roadway_figure(way, args.out)
+        if figure:
+            files["figure"] = figure
     print("written: " + ", ".join(files.values()))
     return 0
+
+
+def roadway_report(way) -> str:
+    """The key figures of a :class:`~roadform.roadway.Roadway`, one line each."""
+    s = way.summary()
+    lines = [f"  path: {way.path}"]
+    if way.swing is not None:
+        lines.append(f"  swing over the path: {s['swing_min_deg']:+.3f} .. {s['swing_max_deg']:+.3f} deg")
+    lines += [
+        f"  steady window: Y {s['window_start_m']:.3f} .. {s['window_end_m']:.3f} m",
+        f"  over-break   {s['over_break_m2_per_m']:8.4f} m^2/m   deepest {s['over_break_depth_mm']:6.0f} mm",
+        f"  under-break  {s['under_break_m2_per_m']:8.4f} m^2/m   deepest {s['under_break_depth_mm']:6.0f} mm",
+        f"  roof deviation: Sa {s['roof_Sa_mm']:.2f} mm, Sq {s['roof_Sq_mm']:.2f} mm, "
+        f"Sz {s['roof_Sz_mm']:.1f} mm; Eq. 17 along Y: R_max {s['roof_R_max_mm']:.1f} mm, "
+        f"R_avg {s['roof_R_avg_mm']:.1f} mm",
+    ]
+    return "\n".join(lines)
+
+
+def _save_roadway_figure(way, folder: str) -> str | None:
+    """Save ``roadway.png`` into `folder`; None (and a note) without matplotlib."""
+    try:
+        from ._plotting import pyplot
+
+        plt = pyplot()
+    except ImportError as exc:
+        print(f"plots skipped: {exc}")
+        return None
+    os.makedirs(folder, exist_ok=True)
+    fig = way.plot()
+    path = os.path.join(folder, "roadway.png")
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
 
 
 def run_reproduce(args: argparse.Namespace) -> int:
@@ -243,6 +275,8 @@ def _add_run_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--rtol", type=float, default=1e-6, help="relative tolerance (default 1e-6)")
     parser.add_argument("--out", default="roadform-out", help="output folder (default roadform-out)")
     parser.add_argument("--no-plot", action="store_true", help="do not save plots")
+    parser.add_argument("--no-roadway", action="store_true",
+                        help="skip the 3-D roadway (8 cutting cycles, a few seconds)")
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -21,7 +21,8 @@ def test_main_job_prints_dynamics_load_swing_and_roof(tmp_path, capsys):
     assert "42 picks on 3 lines" in out and "power 170 kW" in out
     assert "paper-calibrated load     -1.230 .. +4.720 deg" in out
     assert "R_max   103.86 mm" in out and "R_max   453.13 mm" in out
-    for name in ("swing.png", "roof.png"):
+    assert "3-D roadway" in out and "steady window" in out and "over-break" in out
+    for name in ("swing.png", "roof.png", "roadway.png"):
         png = tmp_path / name
         assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
         assert png.stat().st_size > 20_000
@@ -30,10 +31,10 @@ def test_main_job_prints_dynamics_load_swing_and_roof(tmp_path, capsys):
 def test_no_plot_and_config_file(tmp_path, capsys):
     cfg = tmp_path / "my.toml"
     EBZ200.replace(name="MyMachine").to_toml(cfg)
-    assert main(["swing", "--config", str(cfg), "--no-plot", "--duration", "0.5",
+    assert main(["swing", "--config", str(cfg), "--no-plot", "--no-roadway", "--duration", "0.5",
                  "--out", str(tmp_path / "o")]) == 0
     out = capsys.readouterr().out
-    assert "MyMachine" in out and "plot saved" not in out
+    assert "MyMachine" in out and "plot saved" not in out and "3-D roadway" not in out
     assert not (tmp_path / "o").exists()
 
 
