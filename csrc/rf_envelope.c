@@ -452,6 +452,19 @@ static size_t first_after(const rf_piece *piece, size_t lo, size_t hi, double y)
     return lo;
 }
 
+/* Z of the envelope at y on piece k.  Where piece k starts at the end of
+ * piece k - 1 with a jump (a vertical step: an outline's edge that is
+ * vertical in the world), the envelope there is the top of the step. */
+static double z_at(const rf_piece *piece, size_t k, double y)
+{
+    double z = rf_piece_z(&piece[k], y);
+    if (k > 0 && y <= piece[k - 1].y1) {
+        const double below = rf_piece_z(&piece[k - 1], y);
+        z = below > z ? below : z;
+    }
+    return z;
+}
+
 rf_status rf_envelope_eval(size_t n_pieces, const rf_piece *restrict piece, size_t n,
                            const double *restrict y, double *restrict z, size_t *bad)
 {
@@ -462,7 +475,7 @@ rf_status rf_envelope_eval(size_t n_pieces, const rf_piece *restrict piece, size
         /* fast path for sorted grids: still on the previous point's piece */
         if (next > 0 && piece[next - 1].y0 <= y[i] && y[i] <= piece[next - 1].y1 &&
             (next == n_pieces || y[i] < piece[next].y0)) {
-            z[i] = rf_piece_z(&piece[next - 1], y[i]);
+            z[i] = z_at(piece, next - 1, y[i]);
             continue;
         }
         size_t lo = 0, hi = n_pieces;
@@ -482,7 +495,7 @@ rf_status rf_envelope_eval(size_t n_pieces, const rf_piece *restrict piece, size
                 *bad = i;
             return RF_ERR_NOT_COVERED;
         }
-        z[i] = rf_piece_z(&piece[next - 1], y[i]);
+        z[i] = z_at(piece, next - 1, y[i]);
     }
     return RF_OK;
 }

@@ -66,8 +66,10 @@ void rf_envelope_free(rf_envelope *env);
 double rf_piece_z(const rf_piece *p, double y);
 
 /*
- * Z of the envelope at the n points y.  A point outside every piece gives
- * RF_ERR_NOT_COVERED with its index in *bad (z is then incomplete).
+ * Z of the envelope at the n points y.  At a vertical step (a piece starting
+ * where the previous one ends, at another height) Z is the top of the step.
+ * A point outside every piece gives RF_ERR_NOT_COVERED with its index in
+ * *bad (z is then incomplete).
  */
 rf_status rf_envelope_eval(size_t n_pieces, const rf_piece *restrict piece, size_t n,
                            const double *restrict y, double *restrict z, size_t *bad);

@@ -369,6 +369,30 @@ static void test_bad_outline(void)
     CHECK(rf_status_message(RF_ERR_NOT_COVERED) != NULL, "no message");
 }
 
+/* A vertical step between two pieces: the envelope at the step is its top,
+ * from either side of the step and on the fast path of a sorted grid. */
+static void test_step_top(void)
+{
+    rf_piece pc[2];
+    memset(pc, 0, sizeof pc);
+    pc[0].kind = pc[1].kind = RF_PRIM_SEGMENT;
+    pc[0].y0 = 0.0, pc[0].y1 = 1.0;
+    pc[0].p[0] = 0.0, pc[0].p[1] = 0.2, pc[0].p[2] = 1.0, pc[0].p[3] = 0.2; /* z = 0.2 */
+    pc[1].y0 = 1.0, pc[1].y1 = 2.0;
+    pc[1].p[0] = 1.0, pc[1].p[1] = 0.5, pc[1].p[2] = 2.0, pc[1].p[3] = 0.7; /* 0.5 .. 0.7 */
+    const double y[4] = {0.5, 1.0, 1.5, 1.0};
+    double z[4];
+    size_t bad = 0;
+    CHECK(rf_envelope_eval(2, pc, 4, y, z, &bad) == RF_OK, "status");
+    CHECK(z[0] == 0.2 && z[1] == 0.5 && fabs(z[2] - 0.6) < 1e-15 && z[3] == 0.5,
+          "step up: %g %g %g %g", z[0], z[1], z[2], z[3]);
+    /* a step down: the top is the end of the first piece */
+    pc[1].p[1] = 0.1, pc[1].p[3] = 0.1;
+    const double yd[2] = {0.25, 1.0};
+    CHECK(rf_envelope_eval(2, pc, 2, yd, z, &bad) == RF_OK && z[0] == 0.2 && z[1] == 0.2,
+          "step down: %g %g", z[0], z[1]);
+}
+
 int main(void)
 {
     test_forward();
@@ -378,6 +402,7 @@ int main(void)
     test_ebz200_scallop();
     test_random_domination();
     test_bad_outline();
+    test_step_top();
     printf("%d passed, %d failed\n", n_pass, n_fail);
     return n_fail ? EXIT_FAILURE : EXIT_SUCCESS;
 }
