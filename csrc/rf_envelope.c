@@ -472,10 +472,11 @@ rf_status rf_envelope_eval(size_t n_pieces, const rf_piece *restrict piece, size
         return RF_ERR_BAD_INPUT;
     size_t next = 0; /* first piece after the previous point: sorted grids gallop from it */
     for (size_t i = 0; i < n; i++) {
-        /* fast path for sorted grids: still on the previous point's piece */
-        if (next > 0 && piece[next - 1].y0 <= y[i] && y[i] <= piece[next - 1].y1 &&
+        /* fast path for sorted grids: still on the previous point's piece, past
+         * its start (pieces do not overlap, so only a start can be on a step) */
+        if (next > 0 && piece[next - 1].y0 < y[i] && y[i] <= piece[next - 1].y1 &&
             (next == n_pieces || y[i] < piece[next].y0)) {
-            z[i] = z_at(piece, next - 1, y[i]);
+            z[i] = rf_piece_z(&piece[next - 1], y[i]);
             continue;
         }
         size_t lo = 0, hi = n_pieces;
