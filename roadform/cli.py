@@ -279,6 +279,14 @@ def _add_run_options(parser: argparse.ArgumentParser) -> None:
                         help="skip the 3-D roadway (8 cutting cycles, a few seconds)")
 
 
+def _add_config_source(parser: argparse.ArgumentParser) -> None:
+    """--preset NAME or --config FILE.toml (one of them)."""
+    source = parser.add_mutually_exclusive_group()
+    source.add_argument("--preset", default="ebz200", choices=sorted(PRESETS),
+                        help="built-in configuration (default: ebz200)")
+    source.add_argument("--config", metavar="FILE.toml", help="configuration file")
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="roadform",
@@ -287,15 +295,12 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"roadform {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
 
-    swing = sub.add_parser("swing", help="dynamics, pick load, swing and roof profile (default)",
+    swing = sub.add_parser("swing", help="dynamics, pick load, swing, roof profile, roadway (default)",
                            description="Print the derived boom dynamics and the pick load, "
                                        "simulate the swing under the physical and the "
                                        "paper-calibrated load, compute the roof profile of "
-                                       "Fig. 9, and save the plots.")
-    source = swing.add_mutually_exclusive_group()
-    source.add_argument("--preset", default="ebz200", choices=sorted(PRESETS),
-                        help="built-in configuration (default: ebz200)")
-    source.add_argument("--config", metavar="FILE.toml", help="configuration file")
+                                       "Fig. 9, cut a 3-D roadway stretch, and save the plots.")
+    _add_config_source(swing)
     _add_run_options(swing)
     swing.set_defaults(func=run_swing)
 
@@ -311,10 +316,7 @@ def build_parser() -> argparse.ArgumentParser:
                                       "swing over the whole path, build the roof and wall height maps "
                                       "of the swept head, and report over- and under-break and the "
                                       "roof's roughness in the steady window.")
-    source = road.add_mutually_exclusive_group()
-    source.add_argument("--preset", default="ebz200", choices=sorted(PRESETS),
-                        help="built-in configuration (default: ebz200)")
-    source.add_argument("--config", metavar="FILE.toml", help="configuration file")
+    _add_config_source(road)
     road.add_argument("--section", default="arch:5.0,3.2,1.2",
                       help="arch:WIDTH,WALL_HEIGHT,RISE or rect:WIDTH,HEIGHT in m "
                            "(default arch:5.0,3.2,1.2)")
