@@ -19,8 +19,10 @@ if sys.platform == "win32":
     extra_compile_args = ["/O2"]
 else:
     # C99 for restrict/isfinite; warnings on, and kept clean (tests/test_c_core.py
-    # compiles every source with -Werror).
-    extra_compile_args = ["-std=c99", "-O3", "-fno-math-errno", "-Wall", "-Wextra"]
+    # compiles every source with -Werror).  -O3 and no errno from sqrt let GCC
+    # vectorise the height-map kernel; no FMA contraction keeps its results
+    # bit-identical across the SIMD levels it is built for.
+    extra_compile_args = ["-std=c99", "-O3", "-fno-math-errno", "-ffp-contract=off", "-Wall", "-Wextra"]
 
 core = Extension(
     "roadform._core",

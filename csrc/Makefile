@@ -2,7 +2,7 @@
 #     make -C csrc test
 # SANITIZE=1 builds with AddressSanitizer and UndefinedBehaviorSanitizer.
 CC ?= cc
-CFLAGS ?= -std=c99 -O3 -fno-math-errno -g
+CFLAGS ?= -std=c99 -O3 -fno-math-errno -ffp-contract=off -g
 WARN = -Wall -Wextra -pedantic -Werror
 ifeq ($(SANITIZE),1)
 CFLAGS += -O1 -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all

@@ -247,11 +247,13 @@ static double disc_extent(double r, double ui)
 }
 
 /* Function multiversioning: the row kernel below is plain C that GCC
- * vectorises; on x86-64 Linux it is also built for AVX2 and AVX-512 and the
- * loader picks the widest the CPU has (the results are the same bits: no
- * FMA contraction under -std=c99, and the same operations in the same order). */
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__) && \
-    !defined(RF_NO_CLONES)
+ * vectorises; on x86-64 with glibc (whose ifunc lets the loader choose) it is
+ * also built for AVX2 and AVX-512 (the x86-64-v3/v4 levels, named since GCC
+ * 11) and the widest the CPU has is used.  The results are the same bits on
+ * every level: the same operations in the same order, and no FMA contraction
+ * (-ffp-contract=off in setup.py and the Makefile). */
+#if defined(__GNUC__) && !defined(__clang__) && __GNUC__ >= 11 && defined(__x86_64__) && \
+    defined(__GLIBC__) && !defined(RF_NO_CLONES)
 #define RF_VECTOR_CLONES __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
 #else
 #define RF_VECTOR_CLONES
