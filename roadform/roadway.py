@@ -9,7 +9,7 @@ other modules provide one by one:
 2. :func:`~roadform.swing.simulate_swing` integrates the boom swing (Eq. 8)
    under the chosen load over the whole path, output at the pose times;
 3. the swing perturbs each pose's lift angle (MODEL.md sec. 7), and the C
-   z-buffer gives the roof and both walls of the swept head
+   z-buffer gives the roof, the floor and both walls of the swept head
    (:func:`~roadform.surface.roof_surface`, :func:`~roadform.surface.wall_surface`);
 4. over- and under-excavation (:func:`~roadform.surface.excavation`) and the
    roughness of the roof's deviation from the design are evaluated in the
@@ -48,7 +48,7 @@ from .kinematics import forward_kinematics
 from .path import CuttingPath, plan_cutting
 from .section import DesignSection
 from .surface import Excavation, Surface, SurfaceMetrics, excavation, head_solid, roof_surface, \
-    wall_surface
+    swept_surface, wall_surface
 from .swing import HarmonicLoad, SampledLoad, SwingResult, simulate_swing
 
 __all__ = ["Roadway", "PathLoad", "simulate_roadway", "default_section", "motion_runs"]
@@ -212,8 +212,8 @@ class Roadway:
         The boom swing at the pose times (None: no vibration).
     theta2 : ndarray
         Lift angle of each pose including the swing, rad.
-    roof, right, left : Surface
-        Height maps of the swept head: roof ``Z(X, Y)``, walls ``X(Y, Z)``.
+    roof, floor, right, left : Surface
+        Height maps of the swept head: roof and floor ``Z(X, Y)``, walls ``X(Y, Z)``.
     window : (float, float)
         The steady window in Y, m (see the module docstring).
     excavation : Excavation
@@ -226,6 +226,7 @@ class Roadway:
     swing: SwingResult | None
     theta2: np.ndarray
     roof: Surface
+    floor: Surface
     right: Surface
     left: Surface
     window: tuple[float, float]
@@ -285,14 +286,14 @@ class Roadway:
                 f"roof Sa {s['roof_Sa_mm']:.3g} mm, R_max {s['roof_R_max_mm']:.4g} mm)")
 
     def cross_section_at(self, y: float) -> dict[str, np.ndarray]:
-        """The cut outline at the grid row nearest to `y` (m): roof Z(x), walls X(z), NaN where uncut."""
+        """The cut outline at the grid row nearest to `y` (m): roof and floor Z(x), walls X(z), NaN where uncut."""
         y = float(y)
         if not self.roof.v[0] <= y <= self.roof.v[-1]:
             raise ParameterError("y", y, f"[{self.roof.v[0]:g}, {self.roof.v[-1]:g}] m (the grid)")
         j = int(np.argmin(np.abs(self.roof.v - y)))
         return {"y": float(self.roof.v[j]), "x": self.roof.u, "roof_z": self.roof.h[j].filled(np.nan),
-                "z": self.right.v, "right_x": self.right.h[:, j].filled(np.nan),
-                "left_x": self.left.h[:, j].filled(np.nan)}
+                "floor_z": self.floor.h[j].filled(np.nan), "z": self.right.v,
+                "right_x": self.right.h[:, j].filled(np.nan), "left_x": self.left.h[:, j].filled(np.nan)}
 
     def plot(self):
         """Path, roof deviation map, a cross-section and the break per metre; returns the figure."""
@@ -317,7 +318,8 @@ class Roadway:
         ring = np.vstack([self.section.vertices, self.section.vertices[:1]]) * 1e3
         ax = axes[1, 0]
         ax.plot(ring[:, 0], ring[:, 1], "k--", lw=1, label="design")
-        ax.plot(cs["x"] * 1e3, cs["roof_z"] * 1e3, color="C0", lw=1, label="cut roof")
+        ax.plot(cs["x"] * 1e3, cs["roof_z"] * 1e3, color="C0", lw=1, label="cut roof and floor")
+        ax.plot(cs["x"] * 1e3, cs["floor_z"] * 1e3, color="C0", lw=1)
         ax.plot(cs["right_x"] * 1e3, cs["z"] * 1e3, color="C1", lw=1, label="cut walls")
         ax.plot(cs["left_x"] * 1e3, cs["z"] * 1e3, color="C1", lw=1)
         ax.set_aspect("equal")
@@ -326,7 +328,7 @@ class Roadway:
         ax.legend(fontsize=8, loc="lower center")
         ax.set_title(f"cross-section at Y = {cs['y']:.3f} m", fontsize=9)
         ax = axes[1, 1]
-        full = excavation(self.roof, self.section, right=self.right, left=self.left)
+        full = excavation(self.roof, self.section, right=self.right, left=self.left, floor=self.floor)
         ax.plot(full.y, full.over_area, label="over-break")
         ax.plot(full.y, full.under_area, label="under-break")
         ax.axvspan(*self.window, color="0.9", label="steady window")
@@ -338,13 +340,13 @@ class Roadway:
         return fig
 
     def save(self, folder: str) -> dict[str, str]:
-        """Write ``roof.npz``, ``right.npz``, ``left.npz`` and ``summary.json`` into `folder`."""
+        """Write ``roof.npz``, ``floor.npz``, ``right.npz``, ``left.npz`` and ``summary.json`` into `folder`."""
         import json
         import os
 
         os.makedirs(folder, exist_ok=True)
         out = {}
-        for name in ("roof", "right", "left"):
+        for name in ("roof", "floor", "right", "left"):
             out[name] = os.path.join(folder, f"{name}.npz")
             getattr(self, name).to_npz(out[name])
         out["summary"] = os.path.join(folder, "summary.json")
@@ -476,18 +478,20 @@ def simulate_roadway(config: RoadheaderConfig, section: DesignSection | None = N
     # grids over everything the heads reach (the excavation raster is the roof's X
     # grid and the walls' Z grid, so over-break beyond them would go unseen)
     x_min, x_max, z_min, _ = section.bounds
-    (x_lo, x_hi), (y_lo, y_hi), (_, z_hi) = (_extent(config, origin, axis, k) for k in range(3))
+    (x_lo, x_hi), (y_lo, y_hi), (z_lo, z_hi) = (_extent(config, origin, axis, k) for k in range(3))
     x = np.arange(min(x_lo, x_min) - spacing, max(x_hi, x_max) + 1.5 * spacing, spacing)
     y = np.arange(y_lo, y_hi + spacing / 2, spacing)
-    z = np.arange(z_min, z_hi + 1.5 * spacing, spacing)
+    z = np.arange(min(z_lo, z_min) - spacing, z_hi + 1.5 * spacing, spacing)
     args = (config, path.theta1, theta2, path.d, path.d0)
     roof = roof_surface(*args, x, y)
+    floor = swept_surface(*args, x, y, kind="floor")
     right = wall_surface(*args, y, z, side="right")
     left = wall_surface(*args, y, z, side="left")
     keep = (y >= window[0]) & (y <= window[1])
     if keep.sum() < 2:
         raise InputError(f"the steady window Y {window[0]:.3f}..{window[1]:.3f} m holds fewer than 2 "
                          f"grid rows at grid_spacing {spacing:g} m: use more cycles or a finer grid")
-    ex = excavation(_rows(roof, keep), section, right=_rows(right, keep), left=_rows(left, keep))
-    return Roadway(config, section, path, swing, theta2, roof, right, left,
+    ex = excavation(_rows(roof, keep), section, right=_rows(right, keep), left=_rows(left, keep),
+                    floor=_rows(floor, keep))
+    return Roadway(config, section, path, swing, theta2, roof, floor, right, left,
                    (float(y[keep][0]), float(y[keep][-1])), ex)

@@ -68,6 +68,11 @@ def test_roof_cusps_equal_the_exact_2d_envelope_at_the_top_rows_lift():
 def test_no_vibration_never_over_breaks_and_the_swing_over_breaks_by_the_crown_lift():
     plain = rf.simulate_roadway(EBZ200, RECT, n_cycles=5, load="none", grid_spacing=0.02)
     assert plain.swing is None and plain.excavation.over_volume == 0.0
+    # the lowest row's crowns touch the design floor (the planner keeps them a crown radius off it)
+    y = plain.floor.v
+    rows = (y >= plain.window[0]) & (y <= plain.window[1])
+    lowest = float(plain.floor.h[rows].min())
+    assert 0.0 <= lowest - RECT.bounds[2] < 2e-3
     assert plain.excavation.under_volume > 0.0  # scallops between rows and cycles, the corners
     spacing = 0.02
     way = rf.simulate_roadway(EBZ200, RECT, n_cycles=5, load="calibrated", grid_spacing=spacing)
