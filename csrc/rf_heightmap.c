@@ -292,7 +292,7 @@ static inline double piece_top(double b0, double alo, double ahi, double inv_uh,
  * that it vectorises.  A miss gives -inf, which never beats the buffer. */
 RF_VECTOR_CLONES
 static void row_top(const row_consts *restrict rc, int has_cone, const double *restrict u,
-                    size_t i0, size_t i1, double *restrict hrow, long *restrict orow, long pose)
+                    size_t i0, size_t i1, double *restrict zrow)
 {
     const double ou = rc->ou, oh = rc->oh, yuv = rc->yuv, yy = rc->yy, uu = rc->uu;
     const double inv_uh = rc->inv_uh, a1 = rc->a1, bc = rc->r1_uh, bc2 = rc->r1_uh2;
@@ -308,22 +308,26 @@ static void row_top(const row_consts *restrict rc, int has_cone, const double *r
             const double B = uh * (c0k - kk * b0);
             const double C = rr - kk * b0 * b0 + two_c0k * b0 - c0c0;
             const double tk = piece_top(b0, alo, ahi, inv_uh, B, B * B - a_cone * C, inv_a);
-            const double top = tk > tc ? tk : tc;
-            const double z = oh + top, cur = hrow[i];
-            const int better = z > cur;
-            hrow[i] = better ? z : cur;
-            orow[i] = better ? pose : orow[i];
+            zrow[i] = oh + (tk > tc ? tk : tc);
         }
     } else {
         for (size_t i = i0; i < i1; i++) {
             const double X = u[i] - ou;
             const double b0 = X * uu + yuv, rr = X * X + yy;
-            const double tc = piece_top(b0, a1, 0.0, inv_uh, bc, bc2 - (rr + two_r1 * b0), 1.0);
-            const double z = oh + tc, cur = hrow[i];
-            const int better = z > cur;
-            hrow[i] = better ? z : cur;
-            orow[i] = better ? pose : orow[i];
+            zrow[i] = oh + piece_top(b0, a1, 0.0, inv_uh, bc, bc2 - (rr + two_r1 * b0), 1.0);
         }
+    }
+}
+
+RF_VECTOR_CLONES
+static void row_merge(const double *restrict zrow, size_t i0, size_t i1, double *restrict hrow,
+                      long *restrict orow, long pose)
+{
+    for (size_t i = i0; i < i1; i++) {
+        const double z = zrow[i], cur = hrow[i];
+        const int better = z > cur;
+        hrow[i] = better ? z : cur;
+        orow[i] = better ? pose : orow[i];
     }
 }
 
@@ -377,8 +381,13 @@ int rf_heightmap(const rf_head_solid *head, size_t n, const double *restrict ori
     /* the kernel always records the owner; without a caller's array it goes
      * to scratch */
     long *own = owner ? owner : malloc(nn * sizeof(long));
-    if (!own)
+    double *zrow = malloc(nu * sizeof(double));
+    if (!own || !zrow) {
+        if (own != owner)
+            free(own);
+        free(zrow);
         return RF_ERR_NOMEM;
+    }
     for (size_t i = 0; i < nn; i++) {
         h[i] = -HUGE_VAL;
         own[i] = -1;
@@ -458,7 +467,8 @@ int rf_heightmap(const rf_head_solid *head, size_t n, const double *restrict ori
             if (fast) {
                 rc.yuv = Y * f.uv;
                 rc.yy = Y * Y;
-                row_top(&rc, has_cone, u, a, b, h + j * nu, own + j * nu, (long)p);
+                row_top(&rc, has_cone, u, a, b, zrow);
+                row_merge(zrow, a, b, h + j * nu, own + j * nu, (long)p);
             } else {
                 row_top_general(head, &cp, has_cone, &f, u, a, b, Y, h + j * nu, own + j * nu,
                                 (long)p);
@@ -473,5 +483,6 @@ int rf_heightmap(const rf_head_solid *head, size_t n, const double *restrict ori
 done:
     if (own != owner)
         free(own);
+    free(zrow);
     return status;
 }
