@@ -267,10 +267,6 @@ typedef struct {
     double alo, ahi, uh, c0k, kk, two_c0k, c0c0, a_cone, inv_a; /* cone */
 } row_consts;
 
-/* z-buffer of one pose along one grid row, nodes i0 <= i < i1: the same
- * closed form as solid_top for the common case (uh != 0 and a cone that is
- * a well-conditioned quadratic, A >= 0.5), written without branches so
- * that it vectorises.  A miss gives -inf, which never beats the buffer. */
 /* Top of one piece on the line through a node (branch-free quad_top for
  * A >= 0.5): slab [alo, ahi] in a, the quadratic's roots (-B -+ s) inv_a;
  * -inf on a miss. */
@@ -286,10 +282,11 @@ static inline double piece_top(double b0, double alo, double ahi, double inv_uh,
     return (disc >= 0.0) & (lo <= hi) ? hi : -HUGE_VAL;
 }
 
-/* z-buffer of one pose along one grid row, nodes i0 <= i < i1: the same
- * closed form as solid_top for the common case (uh != 0 and a cone that is
- * a well-conditioned quadratic, A >= 0.5), written without branches so
- * that it vectorises.  A miss gives -inf, which never beats the buffer. */
+/* Height of one pose's solid on the lines of one grid row, nodes
+ * i0 <= i < i1, into zrow: the same closed form as solid_top for the common
+ * case (uh != 0 and a cone that is a well-conditioned quadratic, A >= 0.5),
+ * written without branches and with doubles only, so that it vectorises on
+ * every SIMD level.  A miss gives -inf, which never beats the buffer. */
 RF_VECTOR_CLONES
 static void row_top(const row_consts *restrict rc, int has_cone, const double *restrict u,
                     size_t i0, size_t i1, double *restrict zrow)
@@ -319,6 +316,8 @@ static void row_top(const row_consts *restrict rc, int has_cone, const double *r
     }
 }
 
+/* The z-buffer update of one row: keep the higher value and its pose
+ * (vectorised from AVX2 on; SSE2 has no select between a double mask and a long). */
 RF_VECTOR_CLONES
 static void row_merge(const double *restrict zrow, size_t i0, size_t i1, double *restrict hrow,
                       long *restrict orow, long pose)
