@@ -74,8 +74,8 @@ double rf_hetero_factor(uint64_t seed, uint64_t pick, int64_t chip, double sigma
         return 1.0;
     uint64_t key = splitmix64(seed ^ splitmix64(pick ^ splitmix64((uint64_t)chip)));
     uint64_t a = splitmix64(key), b = splitmix64(key ^ 0xD1B54A32D192ED03ULL);
-    double u1 = ((double)(a >> 11) + 1.0) * 0x1.0p-53; /* (0, 1] */
-    double u2 = (double)(b >> 11) * 0x1.0p-53;         /* [0, 1) */
+    double u1 = ((double)(a >> 11) + 1.0) * 0x1.0p-53;  /* (0, 1] */
+    double u2 = (double)(b >> 11) * 0x1.0p-53;          /* [0, 1) */
     double z = sqrt(-2.0 * log(u1)) * cos(TWO_PI * u2); /* Box-Muller */
     return exp(sigma * z - 0.5 * sigma * sigma);
 }

@@ -68,7 +68,7 @@ typedef struct {
 typedef struct {
     size_t n;
     double *cos_phase0, *sin_phase0, *cos_skew, *sin_skew, *factor; /* n each, one block */
-    int64_t *chip;                                                   /* n */
+    int64_t *chip;                                                  /* n */
     double cos_chi, sin_chi;
 } rf_cut_cache;
 

@@ -61,8 +61,8 @@ struct rf_dopri5 {
     rf_rhs_fn rhs;
     void *ctx;
     double t, t_old, t_bound;
-    double h_abs;  /* proposed size of the next step */
-    double h_last; /* size of the last accepted step */
+    double h_abs;     /* proposed size of the next step */
+    double h_last;    /* size of the last accepted step */
     int fsal_pending; /* K[6] holds f(t, y) that the next step needs in K[0] */
     int q_valid;      /* Q holds K^T P of the last accepted step */
     double rtol, max_step;
@@ -244,7 +244,7 @@ static int rk_trial(rf_dopri5 *s, double h)
     double *restrict ys = s->y_stage, *restrict yn = s->y_new;
     double *k0 = s->K, *k1 = k0 + n, *k2 = k1 + n, *k3 = k2 + n, *k4 = k3 + n, *k5 = k4 + n,
            *k6 = k5 + n;
-    const double(*A)[RF_DOPRI5_STAGES] = rf_dopri5_A;
+    const double (*A)[RF_DOPRI5_STAGES] = rf_dopri5_A;
     const double *C = rf_dopri5_C;
     int st;
 
@@ -266,20 +266,21 @@ static int rk_trial(rf_dopri5 *s, double h)
         return st;
     for (size_t i = 0; i < n; i++)
         ys[i] = y[i] + (k0[i] * A[5][0] + k1[i] * A[5][1] + k2[i] * A[5][2] + k3[i] * A[5][3] +
-                        k4[i] * A[5][4]) * h;
+                        k4[i] * A[5][4]) *
+                           h;
     if ((st = call_rhs(s, t + C[5] * h, ys, k5)) != RF_OK)
         return st;
     for (size_t i = 0; i < n; i++)
-        yn[i] = y[i] + h * (k0[i] * A[6][0] + k1[i] * A[6][1] + k2[i] * A[6][2] +
-                            k3[i] * A[6][3] + k4[i] * A[6][4] + k5[i] * A[6][5]);
+        yn[i] = y[i] + h * (k0[i] * A[6][0] + k1[i] * A[6][1] + k2[i] * A[6][2] + k3[i] * A[6][3] +
+                            k4[i] * A[6][4] + k5[i] * A[6][5]);
     return call_rhs(s, t + h, yn, k6); /* FSAL stage; C[6] = 1 */
 }
 
 static double error_norm(const rf_dopri5 *s, double h)
 {
     const size_t n = s->n;
-    const double *k0 = s->K, *k1 = k0 + n, *k2 = k1 + n, *k3 = k2 + n, *k4 = k3 + n,
-                 *k5 = k4 + n, *k6 = k5 + n;
+    const double *k0 = s->K, *k1 = k0 + n, *k2 = k1 + n, *k3 = k2 + n, *k4 = k3 + n, *k5 = k4 + n,
+                 *k6 = k5 + n;
     const double *E = rf_dopri5_E;
     double sum = 0.0;
     for (size_t i = 0; i < n; i++) {
@@ -331,8 +332,8 @@ int rf_dopri5_step(rf_dopri5 *s)
         err = error_norm(s, h);
         last_trial_nonfinite = !isfinite(err) || !all_finite(n, s->y_new);
         if (!last_trial_nonfinite && err < 1.0) {
-            double factor = (err == 0.0) ? MAX_FACTOR
-                                         : fmin(MAX_FACTOR, SAFETY * pow(err, ERROR_EXPONENT));
+            double factor =
+                (err == 0.0) ? MAX_FACTOR : fmin(MAX_FACTOR, SAFETY * pow(err, ERROR_EXPONENT));
             if (rejected)
                 factor = fmin(1.0, factor);
             h_abs *= factor;
@@ -361,12 +362,30 @@ int rf_dopri5_step(rf_dopri5 *s)
     return RF_OK;
 }
 
-int rf_dopri5_done(const rf_dopri5 *s) { return s->t >= s->t_bound; }
-double rf_dopri5_t(const rf_dopri5 *s) { return s->t; }
-double rf_dopri5_t_old(const rf_dopri5 *s) { return s->t_old; }
-const double *rf_dopri5_y(const rf_dopri5 *s) { return s->y; }
-const rf_dopri5_stats *rf_dopri5_get_stats(const rf_dopri5 *s) { return &s->stats; }
-double rf_dopri5_h_next(const rf_dopri5 *s) { return s->h_abs; }
+int rf_dopri5_done(const rf_dopri5 *s)
+{
+    return s->t >= s->t_bound;
+}
+double rf_dopri5_t(const rf_dopri5 *s)
+{
+    return s->t;
+}
+double rf_dopri5_t_old(const rf_dopri5 *s)
+{
+    return s->t_old;
+}
+const double *rf_dopri5_y(const rf_dopri5 *s)
+{
+    return s->y;
+}
+const rf_dopri5_stats *rf_dopri5_get_stats(const rf_dopri5 *s)
+{
+    return &s->stats;
+}
+double rf_dopri5_h_next(const rf_dopri5 *s)
+{
+    return s->h_abs;
+}
 
 /* Q[k][i] = sum_j K[j][i] P[j][k] (scipy's K.T @ P).  P's column 0 is e_0 and
  * its row 1 is zero, so Q[0] = K[0] and stage 1 never enters. */
@@ -400,7 +419,8 @@ void rf_dopri5_dense(rf_dopri5 *s, double t, double *restrict out)
     const double p1 = x, p2 = x * x, p3 = p2 * x, p4 = p3 * x;
     const double *Q = s->Q;
     for (size_t i = 0; i < n; i++)
-        out[i] = s->y_old[i] + h * (Q[i] * p1 + Q[n + i] * p2 + Q[2 * n + i] * p3 + Q[3 * n + i] * p4);
+        out[i] =
+            s->y_old[i] + h * (Q[i] * p1 + Q[n + i] * p2 + Q[2 * n + i] * p3 + Q[3 * n + i] * p4);
 }
 
 /* ---- trajectory and driver ---- */
@@ -438,10 +458,10 @@ static int trajectory_push(rf_trajectory *traj, double t, const double *restrict
     return RF_OK;
 }
 
-int rf_dopri5_solve(size_t n, rf_rhs_fn rhs, void *ctx, double t0,
-                    const double *restrict y0, double t1, const rf_dopri5_options *opts,
-                    const double *restrict t_eval, size_t n_eval, double *restrict y_eval,
-                    rf_trajectory *traj, rf_dopri5_stats *stats)
+int rf_dopri5_solve(size_t n, rf_rhs_fn rhs, void *ctx, double t0, const double *restrict y0,
+                    double t1, const rf_dopri5_options *opts, const double *restrict t_eval,
+                    size_t n_eval, double *restrict y_eval, rf_trajectory *traj,
+                    rf_dopri5_stats *stats)
 {
     rf_dopri5 *s = NULL;
     int status = RF_OK;

@@ -21,16 +21,15 @@
 #define RF_DOPRI5_STAGES 6 /* stages per step; K holds one more (FSAL) */
 
 /* Right-hand side: write f(t, y) to dydt.  Return 0 (RF_OK) or an rf_status. */
-typedef int (*rf_rhs_fn)(double t, const double *restrict y, double *restrict dydt,
-                         void *ctx);
+typedef int (*rf_rhs_fn)(double t, const double *restrict y, double *restrict dydt, void *ctx);
 
 typedef struct {
-    double rtol;            /* relative tolerance, >= 100*DBL_EPSILON */
-    double atol;            /* absolute tolerance (used when atol_vec is NULL), >= 0 */
-    const double *atol_vec; /* optional per-component absolute tolerances (n) */
-    double max_step;        /* largest step, > 0; INFINITY for none */
-    double first_step;      /* first step; 0 selects it automatically */
-    long max_steps;         /* limit on attempted steps (accepted + rejected), > 0 */
+    double rtol;                   /* relative tolerance, >= 100*DBL_EPSILON */
+    double atol;                   /* absolute tolerance (used when atol_vec is NULL), >= 0 */
+    const double *atol_vec;        /* optional per-component absolute tolerances (n) */
+    double max_step;               /* largest step, > 0; INFINITY for none */
+    double first_step;             /* first step; 0 selects it automatically */
+    long max_steps;                /* limit on attempted steps (accepted + rejected), > 0 */
     const rf_interrupt *interrupt; /* polled every 256 accepted steps; may be NULL */
 } rf_dopri5_options;
 
@@ -60,8 +59,7 @@ typedef struct rf_dopri5 rf_dopri5;
 /* Allocate and initialise a stepper at (t0, y0); evaluates f(t0, y0) and,
  * if opts->first_step == 0, selects the first step.  On failure *out is NULL. */
 int rf_dopri5_new(rf_dopri5 **out, size_t n, rf_rhs_fn rhs, void *ctx, double t0,
-                  const double *restrict y0, double t_bound,
-                  const rf_dopri5_options *opts);
+                  const double *restrict y0, double t_bound, const rf_dopri5_options *opts);
 void rf_dopri5_free(rf_dopri5 *s);
 
 /* Take one accepted step (rejected trials happen inside). */
@@ -103,9 +101,9 @@ void rf_trajectory_free(rf_trajectory *traj);
  * traj may be NULL; if given it receives every accepted step.  stats is
  * always filled, also on failure (stats->t is the time reached).
  */
-int rf_dopri5_solve(size_t n, rf_rhs_fn rhs, void *ctx, double t0,
-                    const double *restrict y0, double t1, const rf_dopri5_options *opts,
-                    const double *restrict t_eval, size_t n_eval, double *restrict y_eval,
-                    rf_trajectory *traj, rf_dopri5_stats *stats);
+int rf_dopri5_solve(size_t n, rf_rhs_fn rhs, void *ctx, double t0, const double *restrict y0,
+                    double t1, const rf_dopri5_options *opts, const double *restrict t_eval,
+                    size_t n_eval, double *restrict y_eval, rf_trajectory *traj,
+                    rf_dopri5_stats *stats);
 
 #endif /* RF_DOPRI5_H */

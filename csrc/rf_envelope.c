@@ -35,9 +35,8 @@ double rf_piece_z(const rf_piece *p, double y)
 
 static int same_source(const rf_piece *a, const rf_piece *b)
 {
-    return a->cut == b->cut && a->kind == b->kind && a->prim == b->prim &&
-           a->side == b->side && a->p[0] == b->p[0] && a->p[1] == b->p[1] &&
-           a->p[2] == b->p[2] && a->p[3] == b->p[3];
+    return a->cut == b->cut && a->kind == b->kind && a->prim == b->prim && a->side == b->side &&
+           a->p[0] == b->p[0] && a->p[1] == b->p[1] && a->p[2] == b->p[2] && a->p[3] == b->p[3];
 }
 
 static rf_status env_reserve(rf_envelope *e, size_t need)
@@ -172,8 +171,7 @@ static int crossings(const rf_piece *a, const rf_piece *b, double u, double v, d
 
 /* ---- merge of two envelopes ---- */
 
-static rf_status merge(const rf_piece *A, size_t na, const rf_piece *B, size_t nb,
-                       rf_envelope *out)
+static rf_status merge(const rf_piece *A, size_t na, const rf_piece *B, size_t nb, rf_envelope *out)
 {
     out->n = 0;
     size_t i = 0, j = 0;

@@ -99,7 +99,7 @@ static inline int quad_top(double A, double B, double C, double tlo, double thi,
 
 /* t range of the slab alo <= b0 + t uh <= ahi (inv_uh = 1/uh, unused if uh = 0). */
 static inline int slab(double alo, double ahi, double b0, double uh, double inv_uh, double *tlo,
-                double *thi)
+                       double *thi)
 {
     if (uh > 0.0) {
         *tlo = (alo - b0) * inv_uh;
@@ -121,13 +121,13 @@ typedef struct {
     double ou, ov, oh; /* O4 */
     double uu, uv, uh; /* boom axis */
     double inv_uh;
-    double a_cone;     /* A of the cone quadratic: 1 - (1 + k^2) uh^2 */
+    double a_cone; /* A of the cone quadratic: 1 - (1 + k^2) uh^2 */
 } pose_frame;
 
 /* Top t (height above O4 along e_h) of the solid on the line at grid offset
  * (X, Y) = (pu - ou, pv - ov); returns 0 if the line misses the solid. */
 static inline int solid_top(const rf_head_solid *hd, const cone_piece *cp, int has_cone,
-                     const pose_frame *f, double X, double Y, double *top)
+                            const pose_frame *f, double X, double Y, double *top)
 {
     const double b0 = X * f->uu + Y * f->uv; /* axial coordinate at t = 0 */
     const double rr = X * X + Y * Y;
@@ -252,17 +252,18 @@ static double disc_extent(double r, double ui)
  * 11) and the widest the CPU has is used.  The results are the same bits on
  * every level: the same operations in the same order, and no FMA contraction
  * (-ffp-contract=off in setup.py and the Makefile). */
-#if defined(__GNUC__) && !defined(__clang__) && __GNUC__ >= 11 && defined(__x86_64__) && \
+#if defined(__GNUC__) && !defined(__clang__) && __GNUC__ >= 11 && defined(__x86_64__) &&           \
     defined(__GLIBC__) && !defined(RF_NO_CLONES)
-#define RF_VECTOR_CLONES __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
+#define RF_VECTOR_CLONES                                                                           \
+    __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
 #else
 #define RF_VECTOR_CLONES
 #endif
 
 /* Row constants of one pose for the branch-free kernel. */
 typedef struct {
-    double ou, oh, yuv, yy;          /* O4, Y uv and Y^2 of the row */
-    double uu, inv_uh;               /* boom axis component along u, 1/uh */
+    double ou, oh, yuv, yy;           /* O4, Y uv and Y^2 of the row */
+    double uu, inv_uh;                /* boom axis component along u, 1/uh */
     double a1, r1_uh, r1_uh2, two_r1; /* crown: slab [a1, 0], B = r1 uh, 2 r1 */
     double alo, ahi, uh, c0k, kk, two_c0k, c0c0, a_cone, inv_a; /* cone */
 } row_consts;
@@ -443,10 +444,21 @@ int rf_heightmap(const rf_head_solid *head, size_t n, const double *restrict ori
         }
         const int fast = f.uh != 0.0 && (!has_cone || f.a_cone >= 0.5);
         row_consts rc = {
-            .ou = f.ou, .oh = f.oh, .uu = f.uu, .inv_uh = f.inv_uh, .a1 = head->a1,
-            .r1_uh = head->r1 * f.uh, .two_r1 = 2.0 * head->r1, .alo = cp.alo, .ahi = cp.ahi,
-            .uh = f.uh, .c0k = cp.c0 * cp.k, .kk = cp.kk, .two_c0k = 2.0 * cp.c0 * cp.k,
-            .c0c0 = cp.c0 * cp.c0, .a_cone = f.a_cone,
+            .ou = f.ou,
+            .oh = f.oh,
+            .uu = f.uu,
+            .inv_uh = f.inv_uh,
+            .a1 = head->a1,
+            .r1_uh = head->r1 * f.uh,
+            .two_r1 = 2.0 * head->r1,
+            .alo = cp.alo,
+            .ahi = cp.ahi,
+            .uh = f.uh,
+            .c0k = cp.c0 * cp.k,
+            .kk = cp.kk,
+            .two_c0k = 2.0 * cp.c0 * cp.k,
+            .c0c0 = cp.c0 * cp.c0,
+            .a_cone = f.a_cone,
             .inv_a = f.a_cone != 0.0 ? 1.0 / f.a_cone : 0.0,
         };
         rc.r1_uh2 = rc.r1_uh * rc.r1_uh;
@@ -455,8 +467,10 @@ int rf_heightmap(const rf_head_solid *head, size_t n, const double *restrict ori
             const double wf = ball_halfwidth(fb_r2, v[j] - fb_v);
             if (wc < 0.0 && wf < 0.0)
                 continue;
-            const double s_lo = fmin(wc < 0.0 ? HUGE_VAL : cb_u - wc, wf < 0.0 ? HUGE_VAL : fb_u - wf);
-            const double s_hi = fmax(wc < 0.0 ? -HUGE_VAL : cb_u + wc, wf < 0.0 ? -HUGE_VAL : fb_u + wf);
+            const double s_lo =
+                fmin(wc < 0.0 ? HUGE_VAL : cb_u - wc, wf < 0.0 ? HUGE_VAL : fb_u - wf);
+            const double s_hi =
+                fmax(wc < 0.0 ? -HUGE_VAL : cb_u + wc, wf < 0.0 ? -HUGE_VAL : fb_u + wf);
             size_t a = lower_index(u, nu, s_lo - pad_u), b = lower_index(u, nu, s_hi + pad_u);
             a = a > i0 ? a : i0;
             b = b < i1 ? b : i1;

@@ -21,9 +21,9 @@ rf_status rf_machine_check(const rf_machine *m)
 }
 
 rf_status rf_fk(const rf_machine *m, size_t n, const double *restrict theta1,
-                const double *restrict theta2, const double *restrict d,
-                const double *restrict d0, size_t n_points, const double *restrict y4,
-                const double *restrict z4, double *restrict pose, double *restrict points)
+                const double *restrict theta2, const double *restrict d, const double *restrict d0,
+                size_t n_points, const double *restrict y4, const double *restrict z4,
+                double *restrict pose, double *restrict points)
 {
     if (rf_machine_check(m) != RF_OK)
         return RF_ERR_BAD_INPUT;
@@ -75,9 +75,9 @@ static int clamp_unit(double *q)
 }
 
 rf_status rf_ik_xz(const rf_machine *m, double offset, size_t n, const double *restrict x,
-                   const double *restrict z, const double *restrict d,
-                   const double *restrict d0, double *restrict theta1,
-                   double *restrict theta2, double *restrict y, signed char *restrict why)
+                   const double *restrict z, const double *restrict d, const double *restrict d0,
+                   double *restrict theta1, double *restrict theta2, double *restrict y,
+                   signed char *restrict why)
 {
     if (rf_machine_check(m) != RF_OK || !isfinite(offset))
         return RF_ERR_BAD_INPUT;
@@ -126,10 +126,9 @@ rf_status rf_ik_xz(const rf_machine *m, double offset, size_t n, const double *r
 }
 
 rf_status rf_ik_xyz(const rf_machine *m, double offset, double d_min, double d_max, size_t n,
-                    const double *restrict x, const double *restrict y,
-                    const double *restrict z, const double *restrict d0,
-                    double *restrict theta1, double *restrict theta2, double *restrict d,
-                    signed char *restrict why)
+                    const double *restrict x, const double *restrict y, const double *restrict z,
+                    const double *restrict d0, double *restrict theta1, double *restrict theta2,
+                    double *restrict d, signed char *restrict why)
 {
     if (rf_machine_check(m) != RF_OK || !isfinite(offset) || isnan(d_min) || isnan(d_max) ||
         d_min > d_max)

@@ -40,9 +40,9 @@ rf_status rf_machine_check(const rf_machine *m);
  * as n * n_points * 3 values.
  */
 rf_status rf_fk(const rf_machine *m, size_t n, const double *restrict theta1,
-                const double *restrict theta2, const double *restrict d,
-                const double *restrict d0, size_t n_points, const double *restrict y4,
-                const double *restrict z4, double *restrict pose, double *restrict points);
+                const double *restrict theta2, const double *restrict d, const double *restrict d0,
+                size_t n_points, const double *restrict y4, const double *restrict z4,
+                double *restrict pose, double *restrict points);
 
 /*
  * Inverse kinematics from a target's X and Z (its place in the face plane)
@@ -53,9 +53,9 @@ rf_status rf_fk(const rf_machine *m, size_t n, const double *restrict theta1,
  * argument is invalid (then RF_ERR_BAD_INPUT).
  */
 rf_status rf_ik_xz(const rf_machine *m, double offset, size_t n, const double *restrict x,
-                   const double *restrict z, const double *restrict d,
-                   const double *restrict d0, double *restrict theta1,
-                   double *restrict theta2, double *restrict y, signed char *restrict why);
+                   const double *restrict z, const double *restrict d, const double *restrict d0,
+                   double *restrict theta1, double *restrict theta2, double *restrict y,
+                   signed char *restrict why);
 
 /*
  * Inverse kinematics from a target's X, Y and Z with d0 given: theta1,
@@ -63,9 +63,8 @@ rf_status rf_ik_xz(const rf_machine *m, double offset, size_t n, const double *r
  * conventions as rf_ik_xz.
  */
 rf_status rf_ik_xyz(const rf_machine *m, double offset, double d_min, double d_max, size_t n,
-                    const double *restrict x, const double *restrict y,
-                    const double *restrict z, const double *restrict d0,
-                    double *restrict theta1, double *restrict theta2, double *restrict d,
-                    signed char *restrict why);
+                    const double *restrict x, const double *restrict y, const double *restrict z,
+                    const double *restrict d0, double *restrict theta1, double *restrict theta2,
+                    double *restrict d, signed char *restrict why);
 
 #endif /* RF_KINEMATICS_H */

@@ -18,11 +18,10 @@ int rf_load_check(const rf_load *load)
     case RF_LOAD_HARMONIC:
         if (!isfinite(load->constant))
             return RF_ERR_BAD_INPUT;
-        if (load->n_harmonics > 0 &&
-            (!load->amplitude || !load->omega || !load->phase ||
-             !finite_array(load->n_harmonics, load->amplitude) ||
-             !finite_array(load->n_harmonics, load->omega) ||
-             !finite_array(load->n_harmonics, load->phase)))
+        if (load->n_harmonics > 0 && (!load->amplitude || !load->omega || !load->phase ||
+                                      !finite_array(load->n_harmonics, load->amplitude) ||
+                                      !finite_array(load->n_harmonics, load->omega) ||
+                                      !finite_array(load->n_harmonics, load->phase)))
             return RF_ERR_BAD_INPUT;
         return RF_OK;
     case RF_LOAD_SAMPLED:
@@ -189,8 +188,8 @@ int rf_swing_solve(rf_swing_model *model, const double y0[2], double t0, double 
         stats->t = t0;
         return status;
     }
-    status = rf_dopri5_solve(2, rf_swing_rhs, model, t0, y0, t1, opts, t_eval, n_eval, y_eval,
-                             traj, stats);
+    status = rf_dopri5_solve(2, rf_swing_rhs, model, t0, y0, t1, opts, t_eval, n_eval, y_eval, traj,
+                             stats);
     detach_cache(&model->load, &cache);
     return status;
 }

@@ -29,23 +29,23 @@ typedef enum {
 typedef struct {
     rf_load_kind kind;
     /* harmonic */
-    double constant;          /* N m */
+    double constant; /* N m */
     size_t n_harmonics;
-    const double *amplitude;  /* N m */
-    const double *omega;      /* rad/s */
-    const double *phase;      /* rad */
+    const double *amplitude; /* N m */
+    const double *omega;     /* rad/s */
+    const double *phase;     /* rad */
     /* sampled */
-    size_t n_samples;         /* >= 2 */
-    const double *sample_t;   /* s, strictly increasing */
-    const double *sample_m;   /* N m */
-    size_t cursor;            /* search hint; the evaluator updates it */
+    size_t n_samples;       /* >= 2 */
+    const double *sample_t; /* s, strictly increasing */
+    const double *sample_m; /* N m */
+    size_t cursor;          /* search hint; the evaluator updates it */
     /* cutting */
     const rf_pick_layout *layout;
     const rf_cut_state *cut;
-    rf_cut_cache *cut_cache;  /* set up by the evaluators below for the time of a call */
-    double boom_length;       /* l, m: arm of F_lift about the lift pivot */
-    double axial_arm;         /* b, m: arm of F_axial */
-    double moment_offset;     /* N m */
+    rf_cut_cache *cut_cache; /* set up by the evaluators below for the time of a call */
+    double boom_length;      /* l, m: arm of F_lift about the lift pivot */
+    double axial_arm;        /* b, m: arm of F_axial */
+    double moment_offset;    /* N m */
     double moment_gain;
 } rf_load;
 

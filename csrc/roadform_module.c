@@ -24,8 +24,7 @@
 #include "rf_swing.h"
 
 /* Exception classes from roadform.errors, looked up once at import. */
-static PyObject *InputError, *IntegrationError, *StepSizeError, *StepLimitError,
-    *NonFiniteError;
+static PyObject *InputError, *IntegrationError, *StepSizeError, *StepLimitError, *NonFiniteError;
 
 /* ---- releasing the GIL around long loops, with a Ctrl-C poll ---- */
 
@@ -111,8 +110,7 @@ static PyArrayObject *as_vector(PyObject *obj, const char *name, int allow_none,
         }
         return NULL;
     }
-    PyArrayObject *arr =
-        (PyArrayObject *)PyArray_FROM_OTF(obj, NPY_DOUBLE, NPY_ARRAY_IN_ARRAY);
+    PyArrayObject *arr = (PyArrayObject *)PyArray_FROM_OTF(obj, NPY_DOUBLE, NPY_ARRAY_IN_ARRAY);
     if (!arr) {
         *failed = 1;
         return NULL;
@@ -126,8 +124,14 @@ static PyArrayObject *as_vector(PyObject *obj, const char *name, int allow_none,
     return arr;
 }
 
-static const double *data_of(PyArrayObject *a) { return a ? (const double *)PyArray_DATA(a) : NULL; }
-static size_t size_of(PyArrayObject *a) { return a ? (size_t)PyArray_SIZE(a) : 0; }
+static const double *data_of(PyArrayObject *a)
+{
+    return a ? (const double *)PyArray_DATA(a) : NULL;
+}
+static size_t size_of(PyArrayObject *a)
+{
+    return a ? (size_t)PyArray_SIZE(a) : 0;
+}
 
 /* Arrays and structs backing an rf_load; released by load_args_clear. */
 typedef struct {
@@ -178,8 +182,9 @@ static int cut_from_args(load_args *a, PyObject *layout, PyObject *cut)
         PyErr_SetString(InputError, "cut must be a tuple");
         return -1;
     }
-    if (!PyArg_ParseTuple(cut, "dddddddddddK;cut must be (omega, rotation, speed, motion_angle, "
-                               "sump_depth, law_k, law_p, law_q, k_y, scale, hetero_sigma, seed)",
+    if (!PyArg_ParseTuple(cut,
+                          "dddddddddddK;cut must be (omega, rotation, speed, motion_angle, "
+                          "sump_depth, law_k, law_p, law_q, k_y, scale, hetero_sigma, seed)",
                           &S->omega, &S->rotation, &S->speed, &S->motion_angle, &S->sump_depth,
                           &S->law_k, &S->law_p, &S->law_q, &S->k_y, &S->scale, &S->hetero_sigma,
                           &seed))
@@ -205,9 +210,8 @@ static int cut_from_args(load_args *a, PyObject *layout, PyObject *cut)
  * Sampled if sample_t is given, else cutting if cut is given, else harmonic.
  * arms = (boom_length, axial_arm, moment_offset, moment_gain) of a cutting load. */
 static int load_from_args(rf_load *load, load_args *a, double constant, PyObject *amplitude,
-                          PyObject *omega, PyObject *phase, PyObject *sample_t,
-                          PyObject *sample_m, PyObject *layout, PyObject *cut,
-                          const double arms[4])
+                          PyObject *omega, PyObject *phase, PyObject *sample_t, PyObject *sample_m,
+                          PyObject *layout, PyObject *cut, const double arms[4])
 {
     int failed;
     memset(load, 0, sizeof *load);
@@ -292,10 +296,10 @@ PyDoc_STRVAR(solve_swing_doc,
 static PyObject *py_solve_swing(PyObject *self, PyObject *args, PyObject *kwds)
 {
     (void)self;
-    static char *kwlist[] = {"inertia",  "damping",    "stiffness", "y0",        "t0",
-                             "t1",       "t_eval",     "rtol",      "atol",      "max_step",
-                             "first_step", "max_steps", "constant", "amplitude", "omega",
-                             "phase",    "sample_t",   "sample_m",  "layout",    "cut",
+    static char *kwlist[] = {"inertia",     "damping",   "stiffness",     "y0",          "t0",
+                             "t1",          "t_eval",    "rtol",          "atol",        "max_step",
+                             "first_step",  "max_steps", "constant",      "amplitude",   "omega",
+                             "phase",       "sample_t",  "sample_m",      "layout",      "cut",
                              "boom_length", "axial_arm", "moment_offset", "moment_gain", NULL};
     double inertia, damping, stiffness, t0, t1;
     PyObject *y0_obj, *t_eval_obj = Py_None, *atol_obj = NULL;
@@ -304,12 +308,11 @@ static PyObject *py_solve_swing(PyObject *self, PyObject *args, PyObject *kwds)
     double constant = 0.0, arms[4] = {0.0, 0.0, 0.0, 1.0};
     rf_dopri5_options opts = rf_dopri5_default_options();
 
-    if (!PyArg_ParseTupleAndKeywords(args, kwds, "dddOdd|$OdOddldOOOOOOOdddd", kwlist, &inertia,
-                                     &damping, &stiffness, &y0_obj, &t0, &t1, &t_eval_obj,
-                                     &opts.rtol, &atol_obj, &opts.max_step, &opts.first_step,
-                                     &opts.max_steps, &constant, &amp_obj, &omega_obj,
-                                     &phase_obj, &st_obj, &sm_obj, &layout_obj, &cut_obj,
-                                     &arms[0], &arms[1], &arms[2], &arms[3]))
+    if (!PyArg_ParseTupleAndKeywords(
+            args, kwds, "dddOdd|$OdOddldOOOOOOOdddd", kwlist, &inertia, &damping, &stiffness,
+            &y0_obj, &t0, &t1, &t_eval_obj, &opts.rtol, &atol_obj, &opts.max_step, &opts.first_step,
+            &opts.max_steps, &constant, &amp_obj, &omega_obj, &phase_obj, &st_obj, &sm_obj,
+            &layout_obj, &cut_obj, &arms[0], &arms[1], &arms[2], &arms[3]))
         return NULL;
 
     PyArrayObject *y0 = NULL, *t_eval = NULL, *atol = NULL, *y_out = NULL, *t_out = NULL;
@@ -348,8 +351,8 @@ static PyObject *py_solve_swing(PyObject *self, PyObject *args, PyObject *kwds)
     t_eval = as_vector(t_eval_obj, "t_eval", 1, &failed);
     if (failed)
         goto fail;
-    if (load_from_args(&model.load, &la, constant, amp_obj, omega_obj, phase_obj, st_obj,
-                       sm_obj, layout_obj, cut_obj, arms) < 0)
+    if (load_from_args(&model.load, &la, constant, amp_obj, omega_obj, phase_obj, st_obj, sm_obj,
+                       layout_obj, cut_obj, arms) < 0)
         goto fail;
     model.inertia = inertia;
     model.damping = damping;
@@ -369,9 +372,9 @@ static PyObject *py_solve_swing(PyObject *self, PyObject *args, PyObject *kwds)
     rf_interrupt interrupt = {poll_signals, &gil};
     opts.interrupt = &interrupt;
     gil.tstate = PyEval_SaveThread();
-    status = rf_swing_solve(&model, data_of(y0), t0, t1, &opts, data_of(t_eval),
-                            size_of(t_eval), y_out ? (double *)PyArray_DATA(y_out) : NULL,
-                            t_eval ? NULL : &traj, &stats);
+    status =
+        rf_swing_solve(&model, data_of(y0), t0, t1, &opts, data_of(t_eval), size_of(t_eval),
+                       y_out ? (double *)PyArray_DATA(y_out) : NULL, t_eval ? NULL : &traj, &stats);
     PyEval_RestoreThread(gil.tstate);
     if (status != RF_OK) {
         raise_status(status, "solve_swing", stats.t);
@@ -409,16 +412,15 @@ PyDoc_STRVAR(load_moment_doc,
 static PyObject *py_load_moment(PyObject *self, PyObject *args, PyObject *kwds)
 {
     (void)self;
-    static char *kwlist[] = {"t", "constant", "amplitude", "omega", "phase", "sample_t",
-                             "sample_m", "layout", "cut", "boom_length", "axial_arm",
-                             "moment_offset", "moment_gain", NULL};
+    static char *kwlist[] = {"t",         "constant",      "amplitude",   "omega", "phase",
+                             "sample_t",  "sample_m",      "layout",      "cut",   "boom_length",
+                             "axial_arm", "moment_offset", "moment_gain", NULL};
     PyObject *t_obj, *amp_obj = Py_None, *omega_obj = Py_None, *phase_obj = Py_None;
     PyObject *st_obj = Py_None, *sm_obj = Py_None, *layout_obj = Py_None, *cut_obj = Py_None;
     double constant = 0.0, arms[4] = {0.0, 0.0, 0.0, 1.0};
     if (!PyArg_ParseTupleAndKeywords(args, kwds, "O|$dOOOOOOOdddd", kwlist, &t_obj, &constant,
                                      &amp_obj, &omega_obj, &phase_obj, &st_obj, &sm_obj,
-                                     &layout_obj, &cut_obj, &arms[0], &arms[1], &arms[2],
-                                     &arms[3]))
+                                     &layout_obj, &cut_obj, &arms[0], &arms[1], &arms[2], &arms[3]))
         return NULL;
 
     PyArrayObject *t = NULL, *m = NULL;
@@ -438,8 +440,8 @@ static PyObject *py_load_moment(PyObject *self, PyObject *args, PyObject *kwds)
     released_gil gil;
     rf_interrupt interrupt = {poll_signals, &gil};
     gil.tstate = PyEval_SaveThread();
-    status = rf_load_moment_many(&load, size_of(t), data_of(t), (double *)PyArray_DATA(m),
-                                 &interrupt);
+    status =
+        rf_load_moment_many(&load, size_of(t), data_of(t), (double *)PyArray_DATA(m), &interrupt);
     PyEval_RestoreThread(gil.tstate);
     if (status != RF_OK) {
         raise_status(status, "load_moment", NAN);
@@ -485,10 +487,10 @@ static PyObject *py_cut_forces(PyObject *self, PyObject *args)
     released_gil gil;
     rf_interrupt interrupt = {poll_signals, &gil};
     gil.tstate = PyEval_SaveThread();
-    status = rf_cut_forces(&la.layout, &la.cut, size_of(t), data_of(t),
-                           (double *)PyArray_DATA(out[0]), (double *)PyArray_DATA(out[1]),
-                           (double *)PyArray_DATA(out[2]), (double *)PyArray_DATA(out[3]),
-                           (double *)PyArray_DATA(out[4]), &interrupt);
+    status =
+        rf_cut_forces(&la.layout, &la.cut, size_of(t), data_of(t), (double *)PyArray_DATA(out[0]),
+                      (double *)PyArray_DATA(out[1]), (double *)PyArray_DATA(out[2]),
+                      (double *)PyArray_DATA(out[3]), (double *)PyArray_DATA(out[4]), &interrupt);
     PyEval_RestoreThread(gil.tstate);
     if (status != RF_OK) {
         raise_status(status, "cut_forces", NAN);
@@ -558,8 +560,8 @@ static PyObject *raise_geometry_status(int status, const char *where, size_t ind
 static int same_length(size_t n, PyArrayObject *a, const char *name)
 {
     if (size_of(a) != n) {
-        PyErr_Format(InputError, "%s must have %zu elements like the first argument, got %zu",
-                     name, n, size_of(a));
+        PyErr_Format(InputError, "%s must have %zu elements like the first argument, got %zu", name,
+                     n, size_of(a));
         return -1;
     }
     return 0;
@@ -579,16 +581,17 @@ static PyObject *py_fk(PyObject *self, PyObject *args)
     (void)self;
     rf_machine m;
     PyObject *o1, *o2, *od, *od0, *oy4, *oz4;
-    if (!PyArg_ParseTuple(args, "(dddddddd)OOOOOO", &m.a0, &m.a1, &m.a2, &m.a3, &m.a4, &m.b1,
-                          &m.b2, &m.b3, &o1, &o2, &od, &od0, &oy4, &oz4))
+    if (!PyArg_ParseTuple(args, "(dddddddd)OOOOOO", &m.a0, &m.a1, &m.a2, &m.a3, &m.a4, &m.b1, &m.b2,
+                          &m.b3, &o1, &o2, &od, &od0, &oy4, &oz4))
         return NULL;
     PyArrayObject *t1 = NULL, *t2 = NULL, *d = NULL, *d0 = NULL, *y4 = NULL, *z4 = NULL;
     PyArrayObject *pose = NULL, *pts = NULL;
     PyObject *result = NULL;
     int failed, status;
-    if (!(t1 = as_vector(o1, "theta1", 0, &failed)) || !(t2 = as_vector(o2, "theta2", 0, &failed)) ||
-        !(d = as_vector(od, "d", 0, &failed)) || !(d0 = as_vector(od0, "d0", 0, &failed)) ||
-        !(y4 = as_vector(oy4, "y4", 0, &failed)) || !(z4 = as_vector(oz4, "z4", 0, &failed)))
+    if (!(t1 = as_vector(o1, "theta1", 0, &failed)) ||
+        !(t2 = as_vector(o2, "theta2", 0, &failed)) || !(d = as_vector(od, "d", 0, &failed)) ||
+        !(d0 = as_vector(od0, "d0", 0, &failed)) || !(y4 = as_vector(oy4, "y4", 0, &failed)) ||
+        !(z4 = as_vector(oz4, "z4", 0, &failed)))
         goto fail;
     const size_t n = size_of(t1), np = size_of(y4);
     if (same_length(n, t2, "theta2") || same_length(n, d, "d") || same_length(n, d0, "d0") ||
@@ -620,14 +623,14 @@ fail:
     return result;
 }
 
-PyDoc_STRVAR(ik_doc,
-             "ik_xz(machine, offset, x, z, d, d0)\n"
-             "ik_xyz(machine, offset, d_min, d_max, x, y, z, d0)\n--\n\n"
-             "Closed-form inverse kinematics of the target at y4 = offset on the boom axis.\n"
-             MACHINE_DOC
-             "ik_xz returns (theta1, theta2, y, why); ik_xyz returns (theta1, theta2, d, why).\n"
-             "why (int8) is 0 for a reached target, else the RF_IK_* reason code of\n"
-             "rf_kinematics.h.  Low level: use roadform.inverse_kinematics.");
+PyDoc_STRVAR(
+    ik_doc,
+    "ik_xz(machine, offset, x, z, d, d0)\n"
+    "ik_xyz(machine, offset, d_min, d_max, x, y, z, d0)\n--\n\n"
+    "Closed-form inverse kinematics of the target at y4 = offset on the boom axis.\n" MACHINE_DOC
+    "ik_xz returns (theta1, theta2, y, why); ik_xyz returns (theta1, theta2, d, why).\n"
+    "why (int8) is 0 for a reached target, else the RF_IK_* reason code of\n"
+    "rf_kinematics.h.  Low level: use roadform.inverse_kinematics.");
 
 /* Shared body of ik_xz (xyz == 0) and ik_xyz (xyz == 1). */
 static PyObject *ik_common(PyObject *args, int xyz)
@@ -635,11 +638,11 @@ static PyObject *ik_common(PyObject *args, int xyz)
     rf_machine m;
     double offset, d_min = 0.0, d_max = 0.0;
     PyObject *oa, *ob, *oc, *od;
-    int ok = xyz ? PyArg_ParseTuple(args, "(dddddddd)dddOOOO", &m.a0, &m.a1, &m.a2, &m.a3,
-                                    &m.a4, &m.b1, &m.b2, &m.b3, &offset, &d_min, &d_max, &oa,
-                                    &ob, &oc, &od)
-                 : PyArg_ParseTuple(args, "(dddddddd)dOOOO", &m.a0, &m.a1, &m.a2, &m.a3, &m.a4,
-                                    &m.b1, &m.b2, &m.b3, &offset, &oa, &ob, &oc, &od);
+    int ok =
+        xyz ? PyArg_ParseTuple(args, "(dddddddd)dddOOOO", &m.a0, &m.a1, &m.a2, &m.a3, &m.a4, &m.b1,
+                               &m.b2, &m.b3, &offset, &d_min, &d_max, &oa, &ob, &oc, &od)
+            : PyArg_ParseTuple(args, "(dddddddd)dOOOO", &m.a0, &m.a1, &m.a2, &m.a3, &m.a4, &m.b1,
+                               &m.b2, &m.b3, &offset, &oa, &ob, &oc, &od);
     if (!ok)
         return NULL;
     const char *names[2][4] = {{"x", "z", "d", "d0"}, {"x", "y", "z", "d0"}};
@@ -775,8 +778,8 @@ static PyObject *py_envelope(PyObject *self, PyObject *args)
         ((double *)PyArray_DATA(y1))[i] = p->y1;
         memcpy((double *)PyArray_DATA(params) + 4 * i, p->p, sizeof p->p);
     }
-    result = Py_BuildValue("{sOsOsOsOsOsOsO}", "kind", kind, "cut", cut, "prim", prim, "side",
-                           side, "y0", y0, "y1", y1, "params", params);
+    result = Py_BuildValue("{sOsOsOsOsOsOsO}", "kind", kind, "cut", cut, "prim", prim, "side", side,
+                           "y0", y0, "y1", y1, "params", params);
 fail:
     rf_envelope_free(&env);
     PyMem_Free(pr);
@@ -875,8 +878,8 @@ static PyObject *py_heightmap(PyObject *self, PyObject *args)
     PyObject *oo, *oa, *ou, *ov;
     int height_axis, sign;
     double fill;
-    if (!PyArg_ParseTuple(args, "(ddddd)OOiiOOd", &hd.r1, &hd.a1, &hd.r_c1, &hd.a2, &hd.r_c2,
-                          &oo, &oa, &height_axis, &sign, &ou, &ov, &fill))
+    if (!PyArg_ParseTuple(args, "(ddddd)OOiiOOd", &hd.r1, &hd.a1, &hd.r_c1, &hd.a2, &hd.r_c2, &oo,
+                          &oa, &height_axis, &sign, &ou, &ov, &fill))
         return NULL;
     PyArrayObject *origin = NULL, *axis = NULL, *u = NULL, *v = NULL;
     PyArrayObject *h = NULL, *cov = NULL, *owner = NULL;
@@ -902,10 +905,10 @@ static PyObject *py_heightmap(PyObject *self, PyObject *args)
     released_gil gil;
     rf_interrupt interrupt = {poll_signals, &gil};
     gil.tstate = PyEval_SaveThread();
-    status = rf_heightmap(&hd, n3 / 3, data_of(origin), data_of(axis), height_axis, sign,
-                          size_of(u), data_of(u), size_of(v), data_of(v), fill,
-                          (double *)PyArray_DATA(h), (unsigned char *)PyArray_DATA(cov),
-                          (long *)PyArray_DATA(owner), &interrupt);
+    status =
+        rf_heightmap(&hd, n3 / 3, data_of(origin), data_of(axis), height_axis, sign, size_of(u),
+                     data_of(u), size_of(v), data_of(v), fill, (double *)PyArray_DATA(h),
+                     (unsigned char *)PyArray_DATA(cov), (long *)PyArray_DATA(owner), &interrupt);
     PyEval_RestoreThread(gil.tstate);
     if (status != RF_OK) {
         raise_status(status, "heightmap", NAN);
@@ -940,9 +943,15 @@ static PyMethodDef core_methods[] = {
 };
 
 static struct PyModuleDef core_module = {
-    PyModuleDef_HEAD_INIT, "roadform._core",
-    "C core of roadform (Dormand-Prince 5(4) boom-swing solver and load models).", -1,
-    core_methods, NULL, NULL, NULL, NULL,
+    PyModuleDef_HEAD_INIT,
+    "roadform._core",
+    "C core of roadform (Dormand-Prince 5(4) boom-swing solver and load models).",
+    -1,
+    core_methods,
+    NULL,
+    NULL,
+    NULL,
+    NULL,
 };
 
 PyMODINIT_FUNC PyInit__core(void)
@@ -958,8 +967,7 @@ PyMODINIT_FUNC PyInit__core(void)
     StepLimitError = PyObject_GetAttrString(errors, "StepLimitError");
     NonFiniteError = PyObject_GetAttrString(errors, "NonFiniteError");
     Py_DECREF(errors);
-    if (!InputError || !IntegrationError || !StepSizeError || !StepLimitError ||
-        !NonFiniteError)
+    if (!InputError || !IntegrationError || !StepSizeError || !StepLimitError || !NonFiniteError)
         return NULL;
     return PyModule_Create(&core_module);
 }

@@ -107,15 +107,15 @@ static void test_decay_convergence(void)
         o.atol = o.rtol * 1e-3;
         double y0 = 1.0, t_eval[3] = {0.0, 1.3, 5.0}, y_eval[3];
         rf_dopri5_stats st;
-        int status = rf_dopri5_solve(1, rhs_decay, NULL, 0.0, &y0, 5.0, &o, t_eval, 3, y_eval,
-                                     NULL, &st);
+        int status =
+            rf_dopri5_solve(1, rhs_decay, NULL, 0.0, &y0, 5.0, &o, t_eval, 3, y_eval, NULL, &st);
         CHECK(status == RF_OK, "decay status %d", status);
         double err = fmax(fabs(y_eval[1] - exp(-1.3)), fabs(y_eval[2] - exp(-5.0)));
         CHECK(y_eval[0] == 1.0, "t_eval = t0 gives y0 exactly, got %.17g", y_eval[0]);
         CHECK(err < 50.0 * o.rtol, "rtol 1e-%d: error %.3g", e, err);
         CHECK(err < prev_err, "error did not fall with rtol: %.3g >= %.3g", err, prev_err);
-        CHECK(st.nfev == 2 + 6 * (st.naccept + st.nreject),
-              "nfev %ld != 2 + 6*(%ld + %ld)", st.nfev, st.naccept, st.nreject);
+        CHECK(st.nfev == 2 + 6 * (st.naccept + st.nreject), "nfev %ld != 2 + 6*(%ld + %ld)",
+              st.nfev, st.naccept, st.nreject);
         prev_err = err;
     }
 }
@@ -132,8 +132,8 @@ static void test_three_states_and_dense(void)
         t_eval[k] = 10.0 * k / (NE - 1);
     rf_trajectory traj;
     rf_dopri5_stats st;
-    int status = rf_dopri5_solve(3, rhs_rot3, NULL, 0.0, y0, 10.0, &o, t_eval, NE, y_eval, &traj,
-                                 &st);
+    int status =
+        rf_dopri5_solve(3, rhs_rot3, NULL, 0.0, y0, 10.0, &o, t_eval, NE, y_eval, &traj, &st);
     CHECK(status == RF_OK, "rot3 status %d", status);
     double worst = 0.0;
     for (int k = 0; k < NE; k++) {
@@ -146,8 +146,8 @@ static void test_three_states_and_dense(void)
     CHECK(worst < 1e-7, "dense output error %.3g", worst);
     CHECK(traj.length == (size_t)st.naccept + 1, "trajectory length %zu, steps %ld", traj.length,
           st.naccept);
-    CHECK(traj.t[0] == 0.0 && traj.t[traj.length - 1] == 10.0, "trajectory ends %g %g",
-          traj.t[0], traj.t[traj.length - 1]);
+    CHECK(traj.t[0] == 0.0 && traj.t[traj.length - 1] == 10.0, "trajectory ends %g %g", traj.t[0],
+          traj.t[traj.length - 1]);
     double worst_step = 0.0;
     for (size_t k = 0; k < traj.length; k++) {
         double ex[3];
@@ -193,8 +193,8 @@ static void test_failures(void)
     double y0 = 1.0;
 
     int status = rf_dopri5_solve(1, rhs_blowup, NULL, 0.0, &y0, 2.0, &o, NULL, 0, NULL, NULL, &st);
-    CHECK(status == RF_ERR_STEP_UNDERFLOW || status == RF_ERR_NONFINITE,
-          "blow-up gives status %d", status);
+    CHECK(status == RF_ERR_STEP_UNDERFLOW || status == RF_ERR_NONFINITE, "blow-up gives status %d",
+          status);
     CHECK(st.t > 0.99 && st.t < 1.0, "blow-up stopped at t = %.17g, want just below 1", st.t);
 
     o.max_steps = 10;
@@ -376,7 +376,8 @@ static void test_interrupt(void)
     rf_dopri5_stats st;
     int status = rf_dopri5_solve(1, rhs_decay, NULL, 0.0, &y0, 100.0, &o, NULL, 0, NULL, NULL, &st);
     CHECK(status == RF_ERR_INTERRUPTED, "interrupt ignored (%d)", status);
-    CHECK(calls == 3 && st.naccept == 3 * 256, "polled %d times after %ld steps", calls, st.naccept);
+    CHECK(calls == 3 && st.naccept == 3 * 256, "polled %d times after %ld steps", calls,
+          st.naccept);
     CHECK(rf_interrupted(NULL) == 0, "a NULL poll interrupts");
 }
 

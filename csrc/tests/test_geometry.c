@@ -52,10 +52,10 @@ static void chain_product(const rf_machine *m, double t1, double t2, double d, d
                           double *out)
 {
     const double T0[16] = {1, 0, 0, 0, 0, 1, 0, m->a0 + d0, 0, 0, 1, m->b1, 0, 0, 0, 1};
-    const double T1[16] = {cos(t1), -sin(t1), 0, 0, sin(t1), cos(t1), 0, m->a1,
-                           0,       0,        1, m->b2, 0, 0, 0, 1};
-    const double T2[16] = {1, 0, 0, 0, 0, cos(t2), -sin(t2), m->a2, 0, sin(t2), cos(t2), m->b3,
-                           0, 0, 0, 1};
+    const double T1[16] = {cos(t1), -sin(t1), 0, 0,     sin(t1), cos(t1), 0, m->a1,
+                           0,       0,        1, m->b2, 0,       0,       0, 1};
+    const double T2[16] = {1, 0,       0,       0,     0, cos(t2), -sin(t2), m->a2,
+                           0, sin(t2), cos(t2), m->b3, 0, 0,       0,        1};
     const double T3[16] = {1, 0, 0, 0, 0, 1, 0, m->a3 + d, 0, 0, 1, 0, 0, 0, 0, 1};
     const double T4[16] = {1, 0, 0, 0, 0, 1, 0, m->a4, 0, 0, 1, 0, 0, 0, 0, 1};
     matmul4(T0, T1, out);
@@ -86,7 +86,8 @@ static void test_forward(void)
             }
         for (int j = 0; j < 2; j++)
             for (int row = 0; row < 3; row++) {
-                const double p = ref[4 * row + 3] + y4[j] * ref[4 * row + 1] + z4[j] * ref[4 * row + 2];
+                const double p =
+                    ref[4 * row + 3] + y4[j] * ref[4 * row + 1] + z4[j] * ref[4 * row + 2];
                 worst_pt = fmax(worst_pt, fabs(pts[3 * j + row] - p));
             }
     }
@@ -128,7 +129,8 @@ static void test_inverse(void)
     CHECK(worst_xyz < 1e-12, "ik_xyz round trip %.3g", worst_xyz);
 
     /* unreachable targets get a reason, never NaN */
-    const double x[3] = {0.0, 9.0, 0.0}, z[3] = {9.0, 2.0, 2.0}, d[3] = {0, 0, 0}, d0[3] = {0, 0, 0};
+    const double x[3] = {0.0, 9.0, 0.0}, z[3] = {9.0, 2.0, 2.0}, d[3] = {0, 0, 0},
+                 d0[3] = {0, 0, 0};
     double t1[3], t2[3], y[3];
     signed char why[3];
     rf_ik_xz(&EBZ200, 0.0, 3, x, z, d, d0, t1, t2, y, why);
@@ -342,8 +344,8 @@ static void test_random_domination(void)
     int worst_grid = 0;
     for (int i = 0; i < ng && st_grid == RF_OK; i++)
         worst_grid += zg[i] != z1[i];
-    CHECK(st_grid == RF_OK && worst_grid == 0, "grid evaluation: status %d, %d mismatches",
-          st_grid, worst_grid);
+    CHECK(st_grid == RF_OK && worst_grid == 0, "grid evaluation: status %d, %d mismatches", st_grid,
+          worst_grid);
     rf_envelope_free(&env);
 }
 

@@ -11,7 +11,6 @@
 
 #include "check.h"
 
-
 /* a ball-only head (no cone): r1 = 0.5, whole ball */
 static const rf_head_solid BALL = {0.5, -1.0, 0.0, -1.0, 0.0};
 /* a cylinder-like head: hemisphere r = 0.4 and a cylinder of radius 0.4, length 0.6 */
@@ -33,7 +32,8 @@ static void test_ball(void)
             int in = d2 <= 0.25;
             CHECK(cov[j * 5 + i] == in, "coverage at (%d, %d)", i, j);
             if (in)
-                CHECK(fabs(h[j * 5 + i] - (2.0 + sqrt(0.25 - d2))) < 1e-14, "top at (%d, %d)", i, j);
+                CHECK(fabs(h[j * 5 + i] - (2.0 + sqrt(0.25 - d2))) < 1e-14, "top at (%d, %d)", i,
+                      j);
             else
                 CHECK(h[j * 5 + i] == -7.0 && owner[j * 5 + i] == -1, "fill at (%d, %d)", i, j);
         }
@@ -65,17 +65,22 @@ static void test_bad_input(void)
     const double o[3] = {0.0, 0.0, 0.0}, ax[3] = {0.0, 2.0, 0.0}, ax1[3] = {0.0, 1.0, 0.0};
     double g[2] = {0.0, 1.0}, bad[2] = {1.0, 0.0}, h[4];
     unsigned char cov[4];
-    CHECK(rf_heightmap(&BALL, 1, o, ax, 2, 1, 2, g, 2, g, 0.0, h, cov, NULL, NULL) == RF_ERR_BAD_INPUT,
+    CHECK(rf_heightmap(&BALL, 1, o, ax, 2, 1, 2, g, 2, g, 0.0, h, cov, NULL, NULL) ==
+              RF_ERR_BAD_INPUT,
           "non-unit axis");
-    CHECK(rf_heightmap(&BALL, 1, o, ax1, 2, 1, 2, bad, 2, g, 0.0, h, cov, NULL, NULL) == RF_ERR_BAD_INPUT,
+    CHECK(rf_heightmap(&BALL, 1, o, ax1, 2, 1, 2, bad, 2, g, 0.0, h, cov, NULL, NULL) ==
+              RF_ERR_BAD_INPUT,
           "unsorted grid");
-    CHECK(rf_heightmap(&BALL, 1, o, ax1, 3, 1, 2, g, 2, g, 0.0, h, cov, NULL, NULL) == RF_ERR_BAD_INPUT,
+    CHECK(rf_heightmap(&BALL, 1, o, ax1, 3, 1, 2, g, 2, g, 0.0, h, cov, NULL, NULL) ==
+              RF_ERR_BAD_INPUT,
           "axis 3");
-    CHECK(rf_heightmap(&BALL, 1, o, ax1, 2, 0, 2, g, 2, g, 0.0, h, cov, NULL, NULL) == RF_ERR_BAD_INPUT,
+    CHECK(rf_heightmap(&BALL, 1, o, ax1, 2, 0, 2, g, 2, g, 0.0, h, cov, NULL, NULL) ==
+              RF_ERR_BAD_INPUT,
           "sign 0");
     rf_head_solid neg = BALL;
     neg.r1 = -1.0;
-    CHECK(rf_heightmap(&neg, 1, o, ax1, 2, 1, 2, g, 2, g, 0.0, h, cov, NULL, NULL) == RF_ERR_BAD_INPUT,
+    CHECK(rf_heightmap(&neg, 1, o, ax1, 2, 1, 2, g, 2, g, 0.0, h, cov, NULL, NULL) ==
+              RF_ERR_BAD_INPUT,
           "negative radius");
     CHECK(rf_heightmap(&BALL, 0, NULL, NULL, 2, 1, 2, g, 2, g, 5.0, h, cov, NULL, NULL) == RF_OK &&
               h[0] == 5.0 && cov[3] == 0,
@@ -121,7 +126,8 @@ static void test_zbuffer_matches_line_maximum(void)
             }
         } else {
             /* any direction, steep ones included (A < 0.5 for the cone) */
-            const double zc = 2.0 * uniform(&state) - 1.0, phi = 6.283185307179586 * uniform(&state);
+            const double zc = 2.0 * uniform(&state) - 1.0,
+                         phi = 6.283185307179586 * uniform(&state);
             const double rho = sqrt(1.0 - zc * zc);
             a[0] = rho * cos(phi);
             a[1] = rho * sin(phi);
@@ -136,8 +142,8 @@ static void test_zbuffer_matches_line_maximum(void)
     static long owner[NU * NV];
     for (int axis = 0; axis < 3; axis++) {
         for (int sign = -1; sign <= 1; sign += 2) {
-            int st = rf_heightmap(&head, NP, o, ax, axis, sign, NU, u, NV, v, -9.0, h, cov, owner,
-                                  NULL);
+            int st =
+                rf_heightmap(&head, NP, o, ax, axis, sign, NU, u, NV, v, -9.0, h, cov, owner, NULL);
             CHECK(st == RF_OK, "status %d", st);
             int bad = 0, hits = 0;
             for (int j = 0; j < NV; j++) {
