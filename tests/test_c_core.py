@@ -49,3 +49,18 @@ def test_binding_compiles_without_warnings():
     proc = subprocess.run([CC, *WARN[:3], "-Werror", "-fsyntax-only", "-DNPY_TARGET_VERSION=NPY_1_25_API_VERSION",
                            *include, str(CSRC / "roadform_module.c")], capture_output=True, text=True)
     assert proc.returncode == 0, proc.stderr
+
+
+def test_c_sources_follow_clang_format():
+    """Every C file is formatted as .clang-format says (clang-format comes with the test extra)."""
+    fmt = shutil.which("clang-format")
+    if fmt is None:
+        pytest.skip("clang-format not installed (pip install -e '.[test]' brings it)")
+    files = sorted([*CSRC.glob("*.[ch]"), *(CSRC / "tests").glob("*.[ch]")])
+    unformatted = []
+    for path in files:
+        out = subprocess.run([fmt, f"--style=file:{ROOT / '.clang-format'}", str(path)],
+                             capture_output=True, text=True, check=True).stdout
+        if out != path.read_text():
+            unformatted.append(path.name)
+    assert not unformatted, f"run clang-format -i on: {', '.join(unformatted)}"
