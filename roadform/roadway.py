@@ -176,6 +176,12 @@ def motion_runs(config: RoadheaderConfig, path: CuttingPath, *, angle_tolerance:
     return runs
 
 
+def _step_limit(duration: float) -> int:
+    """max_steps for a swing over `duration` s of cutting: about 200 steps per second are
+    taken for the EBZ200, so the limit only guards against a hang."""
+    return max(1_000_000, int(2000 * duration))
+
+
 def _swing_following(config: RoadheaderConfig, path: CuttingPath, load: CuttingLoad, rtol: float,
                      atol: float) -> SwingResult:
     """The swing over the path with the load of each run of steady motion, continued run to run."""
@@ -187,7 +193,7 @@ def _swing_following(config: RoadheaderConfig, path: CuttingPath, load: CuttingL
         piece = dataclasses.replace(load, sweep_speed=speed, motion_angle=chi)
         res = simulate_swing(config, (path.t[i0], path.t[i1]), piece, t_eval=path.t[i0:i1 + 1], y0=state,
                              rtol=rtol, atol=atol, resonance_band=None,
-                             max_steps=max(1_000_000, int(2000 * (path.t[i1] - path.t[i0]))))
+                             max_steps=_step_limit(path.t[i1] - path.t[i0]))
         theta[i0:i1 + 1], theta_dot[i0:i1 + 1] = res.theta, res.theta_dot
         state = (float(res.theta[-1]), float(res.theta_dot[-1]))
         loads.append(res.load)
@@ -261,21 +267,31 @@ class Roadway:
         r1 = self.config.head.crown_radius
         return x_min + r1, x_max - r1
 
-    def summary(self) -> dict[str, float]:
-        """Key figures in mm, m^2/m and m^3: over/under-break per metre, depths, roughness."""
+    def outputs(self) -> dict[str, float]:
+        """The key figures in SI units (m^2/m, m), as the parameter studies name them.
+
+        ``over_break``, ``under_break`` (per metre of advance), their deepest
+        points ``over_break_depth``, ``under_break_depth``, and the roof's
+        ``roof_Sa``, ``roof_Sq``, ``roof_Sz``, ``roof_R_max`` (see :meth:`roughness`).
+        """
         ex, n = self.excavation, self.window_length
         rough = self.roughness()
-        swing = self.swing
-        return {
-            "window_start_m": self.window[0], "window_end_m": self.window[1],
-            "over_break_m2_per_m": ex.over_volume / n, "under_break_m2_per_m": ex.under_volume / n,
-            "over_break_depth_mm": ex.over_depth * 1e3, "under_break_depth_mm": ex.under_depth * 1e3,
-            "roof_Sa_mm": rough.Sa * 1e3, "roof_Sq_mm": rough.Sq * 1e3, "roof_Sz_mm": rough.Sz * 1e3,
-            "roof_R_max_mm": float(np.max(rough.R_max)) * 1e3,
-            "roof_R_avg_mm": float(np.mean(rough.R_avg)) * 1e3,
-            "swing_min_deg": math.degrees(float(swing.theta.min())) if swing is not None else 0.0,
-            "swing_max_deg": math.degrees(float(swing.theta.max())) if swing is not None else 0.0,
-        }
+        return {"over_break": ex.over_volume / n, "under_break": ex.under_volume / n,
+                "over_break_depth": ex.over_depth, "under_break_depth": ex.under_depth,
+                "roof_Sa": rough.Sa, "roof_Sq": rough.Sq, "roof_Sz": rough.Sz,
+                "roof_R_max": float(np.max(rough.R_max)), "roof_R_avg": float(np.mean(rough.R_avg))}
+
+    def summary(self) -> dict[str, float]:
+        """Key figures in mm, m^2/m and m^3: over/under-break per metre, depths, roughness."""
+        o, swing = self.outputs(), self.swing
+        out = {"window_start_m": self.window[0], "window_end_m": self.window[1],
+               "over_break_m2_per_m": o["over_break"], "under_break_m2_per_m": o["under_break"]}
+        for key in ("over_break_depth", "under_break_depth", "roof_Sa", "roof_Sq", "roof_Sz",
+                    "roof_R_max", "roof_R_avg"):
+            out[f"{key}_mm"] = o[key] * 1e3
+        out["swing_min_deg"] = math.degrees(float(swing.theta.min())) if swing is not None else 0.0
+        out["swing_max_deg"] = math.degrees(float(swing.theta.max())) if swing is not None else 0.0
+        return out
 
     def __repr__(self) -> str:
         s = self.summary()
@@ -468,9 +484,8 @@ def simulate_roadway(config: RoadheaderConfig, section: DesignSection | None = N
         swing = _swing_following(config, path, load, rtol, atol)
         theta2 = path.poses(swing)["theta2"]
     elif load is not None:
-        # about 200 steps per second of cutting for the EBZ200; the limit only guards against a hang
         swing = simulate_swing(config, (0.0, path.duration), load, t_eval=path.swing_times(),
-                               rtol=rtol, atol=atol, max_steps=max(1_000_000, int(2000 * path.duration)))
+                               rtol=rtol, atol=atol, max_steps=_step_limit(path.duration))
         theta2 = path.poses(swing)["theta2"]
     origin, axis = poses_of(theta2)
     window = steady_window(origin, axis)

@@ -206,10 +206,5 @@ def _roadway_outputs(config: RoadheaderConfig, settings: StudySettings,
                            load=settings.load, follow_path=settings.follow_path,
                            grid_spacing=settings.grid_spacing, rtol=settings.rtol,
                            atol=settings.rtol * 1e-6)
-    ex, rough = way.excavation, way.roughness()
-    values = {"over_break": ex.over_volume / way.window_length,
-              "under_break": ex.under_volume / way.window_length,
-              "over_break_depth": ex.over_depth, "under_break_depth": ex.under_depth,
-              "roof_Sa": rough.Sa, "roof_Sq": rough.Sq, "roof_Sz": rough.Sz,
-              "roof_R_max": float(np.max(rough.R_max))}
+    values = way.outputs()
     return {name: values[name] for name in names}
